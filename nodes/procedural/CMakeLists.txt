@@ -1,0 +1,1 @@
+target_sources(mesograph_nodes PRIVATE register.cpp)

@@ -1,0 +1,20 @@
+#include "register_all.h"
+
+namespace mg {
+
+void registerBuiltinNodes(NodeRegistry& registry) {
+    registerIoNodes(registry);
+    registerEditNodes(registry);
+    registerProceduralNodes(registry);
+}
+
+const NodeRegistry& builtinRegistry() {
+    static const NodeRegistry registry = [] {
+        NodeRegistry r;
+        registerBuiltinNodes(r);
+        return r;
+    }();
+    return registry;
+}
+
+}  // namespace mg

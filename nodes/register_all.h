@@ -1,0 +1,15 @@
+#pragma once
+// The built-in node catalogue. Each family registers its node types in its own register.cpp.
+#include "graph/registry.h"
+
+namespace mg {
+
+void registerIoNodes(NodeRegistry& registry);          // nodes/io
+void registerEditNodes(NodeRegistry& registry);        // nodes/edit
+void registerProceduralNodes(NodeRegistry& registry);  // nodes/procedural
+
+void registerBuiltinNodes(NodeRegistry& registry);
+// The registry with every built-in node, built on first use.
+const NodeRegistry& builtinRegistry();
+
+}  // namespace mg
