@@ -1,0 +1,1 @@
+# the editor (issue 8)
