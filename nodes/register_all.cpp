@@ -6,6 +6,8 @@ void registerBuiltinNodes(NodeRegistry& registry) {
     registerIoNodes(registry);
     registerEditNodes(registry);
     registerProceduralNodes(registry);
+    registerBtfNodes(registry);
+    registerFeatureNodes(registry);
 }
 
 const NodeRegistry& builtinRegistry() {

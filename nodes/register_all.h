@@ -7,6 +7,8 @@ namespace mg {
 void registerIoNodes(NodeRegistry& registry);          // nodes/io
 void registerEditNodes(NodeRegistry& registry);        // nodes/edit
 void registerProceduralNodes(NodeRegistry& registry);  // nodes/procedural
+void registerBtfNodes(NodeRegistry& registry);         // nodes/btf
+void registerFeatureNodes(NodeRegistry& registry);     // nodes/features
 
 void registerBuiltinNodes(NodeRegistry& registry);
 // The registry with every built-in node, built on first use.

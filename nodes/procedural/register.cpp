@@ -1,9 +1,12 @@
+#include "nodes/procedural/register_procedural.h"
 #include "nodes/register_all.h"
 
 namespace mg {
 
 void registerProceduralNodes(NodeRegistry& registry) {
-    (void)registry;
+    registerDensityNodes(registry);
+    registerSiteNodes(registry);
+    registerCrackNodes(registry);
 }
 
 }  // namespace mg
