@@ -2,5 +2,5 @@
 file(GLOB suites CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${suites})
   get_filename_component(name ${src} NAME_WE)
-  mg_add_test(${name} SOURCES ${src} LIBS mesograph_nodes)
+  mg_add_test(${name} SOURCES ${src} LIBS mesograph_graph)
 endforeach()
