@@ -1,0 +1,1 @@
+# the OpenGL viewport (issue 9)
