@@ -101,6 +101,7 @@ NodeResult Evaluator::evaluate(const std::string& id) {
     ProgressFn progress;
     if (callbacks_.progress) progress = [this, id](float f) { callbacks_.progress(id, f); };
     ComputeContext ctx(def, id, n.params, std::move(inputs), graph_.settings(), cancel_, progress);
+    if (callbacks_.nodeStarted) callbacks_.nodeStarted(id, def.type);
     const auto t0 = std::chrono::steady_clock::now();
     try {
         def.compute(ctx);

@@ -38,6 +38,8 @@ struct NodeRun {
 struct EvalCallbacks {
     std::function<void(const std::string& node, float fraction)> progress;
     std::function<void(const NodeRun&)> nodeFinished;
+    // Called just before a node computes (not for cached nodes); on the evaluating thread.
+    std::function<void(const std::string& node, const std::string& type)> nodeStarted;
 };
 
 class Evaluator {
