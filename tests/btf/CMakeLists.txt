@@ -4,3 +4,7 @@ foreach(src ${suites})
   get_filename_component(name ${src} NAME_WE)
   mg_add_test(${name} SOURCES ${src} LIBS mesograph_nodes)
 endforeach()
+# The CLI suite runs the real mesograph-cli binary.
+if(TARGET test_btf_cli AND TARGET mesograph-cli)
+  add_dependencies(test_btf_cli mesograph-cli)
+endif()
