@@ -8,6 +8,7 @@ void registerBuiltinNodes(NodeRegistry& registry) {
     registerProceduralNodes(registry);
     registerBtfNodes(registry);
     registerFeatureNodes(registry);
+    registerRenderNodes(registry);
 }
 
 const NodeRegistry& builtinRegistry() {

@@ -9,6 +9,7 @@ void registerEditNodes(NodeRegistry& registry);        // nodes/edit
 void registerProceduralNodes(NodeRegistry& registry);  // nodes/procedural
 void registerBtfNodes(NodeRegistry& registry);         // nodes/btf
 void registerFeatureNodes(NodeRegistry& registry);     // nodes/features
+void registerRenderNodes(NodeRegistry& registry);      // nodes/render
 
 void registerBuiltinNodes(NodeRegistry& registry);
 // The registry with every built-in node, built on first use.

@@ -506,13 +506,22 @@ void writeImageFile(const Image& image, const std::string& path, const ImageWrit
             throw Error("cannot write '" + path + "': EXR stores half or float, not " +
                         (options.depth == D::U8 ? "8" : "16") +
                         "-bit integers; use depth half or float, or a .png file");
+        if (options.srgb)
+            throw Error("cannot write '" + path + "': EXR files hold linear values; sRGB "
+                        "encoding is for PNG previews");
         writeExr(image, path, options.depth != D::Float);
     } else {
         if (options.depth == D::Half || options.depth == D::Float)
             throw Error("cannot write '" + path + "': PNG stores 8 or 16-bit integers, not " +
                         (options.depth == D::Half ? "half" : "float") +
                         "; use depth 8 or 16, or an .exr file");
-        writePng(image, path, options.depth != D::U8);
+        if (options.srgb) {
+            Image encoded = image;
+            encodeSrgbInPlace(encoded);
+            writePng(encoded, path, options.depth != D::U8);
+        } else {
+            writePng(image, path, options.depth != D::U8);
+        }
     }
 }
 
@@ -524,6 +533,19 @@ void decodeSrgbInPlace(Image& image) {
             for (int64_t i = a; i < b; ++i) {
                 const float v = p[i];
                 p[i] = v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+            }
+        });
+    }
+}
+
+void encodeSrgbInPlace(Image& image) {
+    for (int c = 0; c < image.channelCount(); ++c) {
+        if (isAlphaChannel(image.channelName(c))) continue;
+        float* p = image.channel(c);
+        parallelFor(0, int64_t(image.pixelCount()), 1 << 14, [p](int64_t a, int64_t b) {
+            for (int64_t i = a; i < b; ++i) {
+                const float v = std::max(0.0f, p[i]);
+                p[i] = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
             }
         });
     }

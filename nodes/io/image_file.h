@@ -17,6 +17,9 @@ struct ImageWriteOptions {
     // for a depth the format cannot store is an error naming the file.
     enum class Depth { Auto, U8, U16, Half, Float };
     Depth depth = Depth::Auto;
+    // Apply the sRGB transfer curve before quantising (PNG only: EXR files hold linear values).
+    // Previews meant for viewers use it; data (heightfields, masks) stays linear.
+    bool srgb = false;
 };
 
 // The format of `path` by its extension; throws mg::Error naming the file and the supported
@@ -39,5 +42,7 @@ void writeImageFile(const Image& image, const std::string& path,
 
 // sRGB transfer function → linear, in place, on every channel except alpha ("A" or "*.A").
 void decodeSrgbInPlace(Image& image);
+// The inverse: linear to sRGB-encoded values, alpha channels untouched.
+void encodeSrgbInPlace(Image& image);
 
 }  // namespace mg

@@ -2,8 +2,10 @@
 
 #include <cctype>
 #include <map>
+#include <optional>
 
 #include "graph/error.h"
+#include "nodes/procedural/site_svg.h"
 #include "value_file.h"
 
 namespace mg {
@@ -19,6 +21,24 @@ std::string safeComponent(const std::string& text) {
         out += ok ? char(c) : '_';
     }
     return out;
+}
+
+// io.sites_write with `svg` on also writes an SVG beside its JSON, with crack lines traced from
+// the cell-id map that feeds its optional `cells` input.
+std::optional<std::string> writeSitesSvgCompanion(Evaluator& eval, const Graph& graph,
+                                                  const NodeInstance& node, const DataPtr& value,
+                                                  const std::filesystem::path& file) {
+    const NodeDef& def = graph.defOf(node.id);
+    auto sites = dataAs<SiteSet>(value);
+    if (!sites || !def.param("svg") || !std::get<bool>(graph.param(node.id, "svg")))
+        return std::nullopt;
+    ImagePtr cells;
+    if (auto src = graph.sourceOf({node.id, "cells"})) cells = dataAs<Image>(eval.evaluate(*src));
+    const int size = def.param("svg_size") ? int(std::get<long long>(graph.param(node.id, "svg_size")))
+                                           : 1024;
+    const std::string path = siteSvgPathFor(file.string());
+    writeSiteSetSvg(*sites, path, size, cells.get());
+    return path;
 }
 
 }  // namespace
@@ -80,6 +100,8 @@ std::vector<WrittenFile> writeOutputNodes(Evaluator& eval, const Graph& graph,
         p.file = dir / expandOutputPattern(pattern, graphName, node);
         if (def.param("depth"))
             p.options.depth = parseImageDepth(std::get<std::string>(graph.param(node.id, "depth")));
+        if (def.param("colorspace"))
+            p.options.srgb = std::get<std::string>(graph.param(node.id, "colorspace")) == "srgb";
         auto [it, fresh] = claimedBy.emplace(p.file, node.id);
         if (!fresh)
             throw Error("output nodes '" + it->second + "' and '" + node.id +
@@ -102,6 +124,8 @@ std::vector<WrittenFile> writeOutputNodes(Evaluator& eval, const Graph& graph,
                         "': " + ec.message());
         writeDataFile(value->second, p.file.string(), p.options);
         written.push_back({p.node->id, p.port, p.file.string()});
+        if (auto svg = writeSitesSvgCompanion(eval, graph, *p.node, value->second, p.file))
+            written.push_back({p.node->id, p.port, *svg});
     }
     return written;
 }

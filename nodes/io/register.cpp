@@ -73,6 +73,10 @@ NodeDef imageWriteNode() {
         ParamSpec::enumParam("depth", {"auto", "8", "16", "half", "float"}, "auto")
             .withLabel("Bit depth")
             .describe("auto: half for EXR, 16-bit for PNG; 8/16 are PNG depths, half/float EXR"),
+        ParamSpec::enumParam("colorspace", {"linear", "srgb"}, "linear")
+            .withLabel("Colour space")
+            .describe("linear: values as computed (data: heights, masks); srgb: encode with the "
+                      "sRGB curve for viewing (PNG only)"),
     };
     // No file is written here: computes are side-effect free, the driver writes.
     def.compute = [](ComputeContext& ctx) { ctx.setOutput("image", ctx.require<Image>("image")); };

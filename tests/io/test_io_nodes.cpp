@@ -12,6 +12,7 @@
 #include "graph/coord_map.h"
 #include "graph/error.h"
 #include "graph/evaluator.h"
+#include "graph/atomic_file.h"
 #include "graph/site_set.h"
 #include "nodes/io/image_file.h"
 #include "nodes/io/output_writer.h"
@@ -249,6 +250,72 @@ private slots:
         for (size_t i = 0; i < img.pixels().size(); ++i)
             QCOMPARE(png.pixels()[i], float(std::lround(img.pixels()[i] * 255.0f)) / 255.0f);
         QVERIFY(readImageFile(written[2].file) == img);
+    }
+
+    void srgbPreviewsAreEncodedAndExrRefusesIt() {
+        const fs::path out = dir() / "srgb";
+        const std::string file = (dir() / "linear.exr").string();
+        Image img(3, 1, {"Y"});
+        img.at(0, 0) = 0.0f;
+        img.at(1, 0) = 0.5f;
+        img.at(2, 0) = 1.0f;
+        writeImageFile(img, file, {ImageWriteOptions::Depth::Float});
+        Graph g(registry);
+        g.addNode("io.image_read", "read");
+        g.setParam("read", "file", file);
+        g.addNode("io.image_write", "preview");
+        g.setParam("preview", "filename", std::string("preview.png"));
+        g.setParam("preview", "depth", std::string("16"));
+        g.setParam("preview", "colorspace", std::string("srgb"));
+        g.connect({"read", "image"}, {"preview", "image"});
+        ValueCache cache;
+        Evaluator eval(g, cache);
+        const auto written = writeOutputNodes(eval, g, out, "g");
+        const Image png = readImageFile(written.at(0).file);
+        // sRGB(0.5) = 1.055·0.5^(1/2.4) − 0.055 = 0.735357…, quantised to 16 bits.
+        QCOMPARE(png.at(0, 0), 0.0f);
+        QVERIFY(std::abs(png.at(1, 0) - 0.7353570f) < 1.0f / 65535.0f);
+        QCOMPARE(png.at(2, 0), 1.0f);
+        // Reading it back with sRGB decoding returns the linear value.
+        Image decoded = png;
+        decodeSrgbInPlace(decoded);
+        QVERIFY(std::abs(decoded.at(1, 0) - 0.5f) < 1e-4f);
+        g.setParam("preview", "filename", std::string("preview.exr"));
+        const std::string e = errorOf([&] { writeOutputNodes(eval, g, out, "g"); });
+        QVERIFY2(e.find("EXR files hold linear values") != std::string::npos, e.c_str());
+    }
+
+    void sitesWriteAlsoWritesAnSvgWithCracks() {
+        NodeRegistry all;
+        registerBuiltinNodes(all);
+        const fs::path out = dir() / "svg";
+        Graph g(all);
+        g.addNode("sites.polyline", "sites");
+        g.setParam("sites", "count", 12ll);
+        g.addNode("crack.voronoi", "crack");
+        g.setParam("crack", "resolution", 64ll);
+        g.connect({"sites", "sites"}, {"crack", "sites"});
+        g.addNode("io.sites_write", "out");
+        g.setParam("out", "filename", std::string("{graph}_sites.json"));
+        g.setParam("out", "svg", true);
+        g.connect({"sites", "sites"}, {"out", "sites"});
+        g.connect({"crack", "cell_id"}, {"out", "cells"});
+        ValueCache cache;
+        Evaluator eval(g, cache);
+        const auto written = writeOutputNodes(eval, g, out, "pattern");
+        QCOMPARE(written.size(), size_t(2));
+        QCOMPARE(written[0].file, (out / "pattern_sites.json").string());
+        QCOMPARE(written[1].file, (out / "pattern_sites.svg").string());
+        QCOMPARE(readSiteSetJson(written[0].file).size(), size_t(12));
+        const std::string svg = readFile(written[1].file);
+        QVERIFY(svg.find("class=\"cracks\"") != std::string::npos);
+        int polylines = 0;
+        for (size_t p = svg.find("<polyline"); p != std::string::npos; p = svg.find("<polyline", p + 1)) ++polylines;
+        QCOMPARE(polylines, 12);
+        // Without svg only the JSON is written.
+        g.setParam("out", "svg", false);
+        Evaluator again(g, cache);
+        QCOMPARE(writeOutputNodes(again, g, dir() / "svg2", "pattern").size(), size_t(1));
     }
 
     void unsafePatternsAreRefused_data() {

@@ -1,0 +1,621 @@
+#include "crack_voronoi.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "distance_transform.h"
+#include "graph/error.h"
+#include "graph/parallel.h"
+
+namespace mg {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// Site polylines in texel units as segments centre ± half, so that the periodic image of a
+// segment nearest to a texel is found by wrapping one offset.
+struct Segment {
+    float mx, my;       // midpoint (texels, unwrapped)
+    float hx, hy;       // half the segment vector
+    float invHalfLen2;  // 1 / |half|², 0 for a point
+};
+
+struct SiteGeometry {
+    int size = 0;  // texels per side of the torus
+    float invSize = 0.0f;
+    std::vector<Segment> segments;
+    std::vector<int> firstSegment;  // per site, plus one end marker
+    std::vector<float> cogX, cogY;  // centres of gravity (texels, in [0, size))
+    std::vector<float> depth;       // Site::depth
+};
+
+struct SitePoint {
+    float d2;      // squared distance
+    float ex, ey;  // from the query point to the nearest point of the site
+};
+
+// d − size·round(d / size) for |d| < 8·size; truncation instead of floor() because the
+// baseline x86-64 target has no rounding instruction and this is the innermost loop.
+inline float wrapDelta(float d, float size, float invSize) {
+    return d - size * float(int(d * invSize + 8.5f) - 8);
+}
+
+// Exact distance on the torus from (px, py) to site s (each segment's nearest periodic image;
+// exact for segments shorter than half the tile, which any sane site is).
+inline SitePoint distanceToSite(const SiteGeometry& g, int s, float px, float py) {
+    SitePoint best{kInf, 0.0f, 0.0f};
+    const float size = float(g.size);
+    for (int k = g.firstSegment[s], e = g.firstSegment[s + 1]; k < e; ++k) {
+        const Segment& seg = g.segments[k];
+        const float vx = wrapDelta(seg.mx - px, size, g.invSize);
+        const float vy = wrapDelta(seg.my - py, size, g.invSize);
+        const float t = std::clamp(-(vx * seg.hx + vy * seg.hy) * seg.invHalfLen2, -1.0f, 1.0f);
+        const float ex = vx + t * seg.hx, ey = vy + t * seg.hy;
+        const float d2 = ex * ex + ey * ey;
+        if (d2 < best.d2) best = {d2, ex, ey};
+    }
+    return best;
+}
+
+SiteGeometry buildGeometry(const SiteSet& sites, int size, bool pointSites) {
+    SiteGeometry g;
+    g.size = size;
+    g.invSize = 1.0f / float(size);
+    const float scale = float(size);
+    g.firstSegment.reserve(sites.size() + 1);
+    for (const Site& site : sites.sites()) {
+        if (site.vertices.empty())
+            throw Error("site " + std::to_string(site.id) + " has no vertices");
+        for (const glm::vec2& v : site.vertices)
+            if (!std::isfinite(v.x) || !std::isfinite(v.y))
+                throw Error("site " + std::to_string(site.id) + " has a non-finite vertex");
+        // Shift the site so its first vertex lies in the tile: offsets then stay small.
+        const glm::vec2 shift(-std::floor(site.vertices[0].x), -std::floor(site.vertices[0].y));
+        const glm::vec2 cog = site.centroid();
+        g.firstSegment.push_back(int(g.segments.size()));
+        g.cogX.push_back(cog.x * scale);
+        g.cogY.push_back(cog.y * scale);
+        g.depth.push_back(std::max(0.0f, site.depth));
+        auto addPoint = [&](glm::vec2 p) {
+            g.segments.push_back({p.x * scale, p.y * scale, 0.0f, 0.0f, 0.0f});
+        };
+        if (pointSites || site.vertices.size() == 1) {
+            addPoint(pointSites ? cog : site.vertices[0] + shift);
+            continue;
+        }
+        for (size_t i = 0; i + 1 < site.vertices.size(); ++i) {
+            const glm::vec2 a = (site.vertices[i] + shift) * scale;
+            const glm::vec2 b = (site.vertices[i + 1] + shift) * scale;
+            const glm::vec2 m = 0.5f * (a + b), h = 0.5f * (b - a);
+            const float len2 = h.x * h.x + h.y * h.y;
+            g.segments.push_back({m.x, m.y, h.x, h.y, len2 > 1e-12f ? 1.0f / len2 : 0.0f});
+        }
+    }
+    g.firstSegment.push_back(int(g.segments.size()));
+    return g;
+}
+
+// Seeds for the first transform: every texel a site's segments pass through (sampled at
+// quarter texels) carries that site; where sites share a texel the nearer one keeps it.
+void rasteriseSites(const SiteGeometry& g, std::vector<int32_t>& seedSite) {
+    const int n = g.size;
+    seedSite.assign(size_t(n) * n, -1);
+    const int sites = int(g.firstSegment.size()) - 1;
+    auto centreDistance2 = [&](int s, int tx, int ty) {
+        return distanceToSite(g, s, float(tx) + 0.5f, float(ty) + 0.5f).d2;
+    };
+    for (int s = 0; s < sites; ++s) {
+        int lastTexel = -1;
+        for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
+            const Segment& seg = g.segments[k];
+            const float length = 2.0f * std::sqrt(seg.hx * seg.hx + seg.hy * seg.hy);
+            const int steps = int(std::ceil(length * 4.0f));
+            for (int i = 0; i <= steps; ++i) {
+                const float t = steps ? 2.0f * float(i) / float(steps) - 1.0f : 0.0f;
+                const int tx = wrapIndex(int(std::floor(seg.mx + t * seg.hx)), n);
+                const int ty = wrapIndex(int(std::floor(seg.my + t * seg.hy)), n);
+                const int texel = ty * n + tx;
+                if (texel == lastTexel) continue;
+                lastTexel = texel;
+                int32_t& owner = seedSite[texel];
+                if (owner == s) continue;
+                if (owner >= 0) {
+                    const float mine = centreDistance2(s, tx, ty);
+                    const float theirs = centreDistance2(owner, tx, ty);
+                    if (mine > theirs || (mine == theirs && owner < s)) continue;
+                }
+                owner = s;
+            }
+        }
+    }
+}
+
+// Nearest site per texel centre. The transform over rasterised seeds is within about one
+// texel of the truth, so texels with another label in their 3×3 neighbourhood are decided
+// exactly among those labels (tests compare with brute force up to 160²).
+constexpr int kLabelRadius = 1;
+
+void refineLabels(const SiteGeometry& g, const std::vector<int32_t>& approx,
+                  std::vector<int32_t>& exact, std::vector<uint8_t>& rowUniform,
+                  const CancelToken* cancel) {
+    const int n = g.size;
+    exact.resize(approx.size());
+    // rowUniform: the texels of the row within kLabelRadius carry one label.
+    rowUniform.resize(approx.size());
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y) {
+                const int32_t* row = approx.data() + size_t(y) * n;
+                uint8_t* out = rowUniform.data() + size_t(y) * n;
+                for (int x = 0; x < n; ++x) {
+                    bool same = true;
+                    for (int d = -kLabelRadius; d <= kLabelRadius && same; ++d)
+                        same = row[wrapNear(x + d, n)] == row[x];
+                    out[x] = same;
+                }
+            }
+        },
+        cancel);
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            int candidates[(2 * kLabelRadius + 1) * (2 * kLabelRadius + 1)];
+            for (int y = y0; y < y1; ++y) {
+                const int32_t* row = approx.data() + size_t(y) * n;
+                int32_t* out = exact.data() + size_t(y) * n;
+                const int32_t* rows[2 * kLabelRadius + 1];
+                const uint8_t* uniformRows[2 * kLabelRadius + 1];
+                for (int d = -kLabelRadius; d <= kLabelRadius; ++d) {
+                    const size_t r = size_t(wrapNear(y + d, n)) * n;
+                    rows[d + kLabelRadius] = approx.data() + r;
+                    uniformRows[d + kLabelRadius] = rowUniform.data() + r;
+                }
+                for (int x = 0; x < n; ++x) {
+                    const int32_t label = row[x];
+                    bool uniform = true;
+                    for (int d = 0; d <= 2 * kLabelRadius && uniform; ++d)
+                        uniform = uniformRows[d][x] && rows[d][x] == label;
+                    if (uniform) {
+                        out[x] = label;
+                        continue;
+                    }
+                    int count = 0;
+                    for (int dy = 0; dy <= 2 * kLabelRadius; ++dy)
+                        for (int dx = -kLabelRadius; dx <= kLabelRadius; ++dx) {
+                            const int32_t c = rows[dy][wrapNear(x + dx, n)];
+                            bool seen = false;
+                            for (int i = 0; i < count && !seen; ++i) seen = candidates[i] == c;
+                            if (!seen) candidates[count++] = c;
+                        }
+                    const float px = float(x) + 0.5f, py = float(y) + 0.5f;
+                    int best = label;
+                    float bestD2 = kInf;
+                    for (int i = 0; i < count; ++i) {
+                        const float d2 = distanceToSite(g, candidates[i], px, py).d2;
+                        if (d2 < bestD2 || (d2 == bestD2 && candidates[i] < best)) {
+                            bestD2 = d2;
+                            best = candidates[i];
+                        }
+                    }
+                    out[x] = best;
+                }
+            }
+        },
+        cancel);
+}
+
+// A sample of the Voronoi border on a texel edge where the label changes, stored in the texel
+// the edge starts from (right and down edges).
+struct Crossing {
+    float rx, ry;  // position relative to the owning texel's centre
+    float depthFactor;
+};
+// Within this distance (texels) the distance is taken to the border polyline through the
+// samples; beyond it the nearest sample is as good (error below gap² / 8d ≈ 0.1 texel).
+constexpr float kPolylineRefineDistance = 3.0f;
+
+// The border inside one square of four texel centres (marching squares): the segment between
+// its two samples, or with three or four samples (a junction) the segments from each sample
+// to their mean. Coordinates relative to the square's top-left texel centre.
+struct BorderSegment {
+    float ax, ay, bx, by;
+    float depthFactor;
+};
+struct BorderPolyline {
+    std::vector<std::vector<BorderSegment>> rows;  // per square row
+    std::vector<int32_t> first;                    // per square: index into its row's list
+    std::vector<uint8_t> count;                    // per square: 0..4
+};
+
+struct CrossingTable {
+    std::vector<std::vector<Crossing>> rows;  // per texel row
+    std::vector<int32_t> right, down;         // per texel: index into its row's list, or −1
+    std::vector<float> rightOffset, downOffset;  // per texel: edge parameter in [0,1], or NaN
+};
+
+// f = d_A − d_B: negative on A's side of their border.
+inline float borderFunction(const SiteGeometry& g, int a, int b, float px, float py) {
+    return std::sqrt(distanceToSite(g, a, px, py).d2) - std::sqrt(distanceToSite(g, b, px, py).d2);
+}
+
+}  // namespace
+
+float crackDepthFactor(float centreDistance, float meanSpacing, float depthVariation,
+                       float siteDepthA, float siteDepthB) {
+    const float r = std::min(centreDistance / std::max(meanSpacing, 1e-12f), 2.0f);
+    const float v = std::clamp(depthVariation, 0.0f, 1.0f);
+    return std::max(0.0f, std::min(siteDepthA, siteDepthB)) * ((1.0f - v) + v * r * r);
+}
+
+namespace {
+
+Crossing makeCrossing(const SiteGeometry& g, int a, int b, float px, float py, float ex, float ey,
+                      float meanSpacing, float depthVariation) {
+    // Regula falsi on f = d_A − d_B along the edge p → p + e (f(p) ≤ 0 ≤ f(p + e)).
+    float lo = 0.0f, hi = 1.0f;
+    float flo = std::min(0.0f, borderFunction(g, a, b, px, py));
+    float fhi = std::max(0.0f, borderFunction(g, a, b, px + ex, py + ey));
+    float t = 0.5f;
+    for (int iteration = 0; iteration < 2; ++iteration) {
+        t = (fhi - flo) > 1e-12f ? lo + (hi - lo) * (-flo) / (fhi - flo) : 0.5f * (lo + hi);
+        if (iteration == 1) break;
+        const float ft = borderFunction(g, a, b, px + t * ex, py + t * ey);
+        if (ft < 0.0f) lo = t, flo = ft;
+        else hi = t, fhi = ft;
+    }
+    Crossing c;
+    c.rx = t * ex;
+    c.ry = t * ey;
+    const float size = float(g.size);
+    const float dx = wrapDelta(g.cogX[b] - g.cogX[a], size, g.invSize);
+    const float dy = wrapDelta(g.cogY[b] - g.cogY[a], size, g.invSize);
+    c.depthFactor = crackDepthFactor(std::sqrt(dx * dx + dy * dy), meanSpacing, depthVariation,
+                                     g.depth[a], g.depth[b]);
+    return c;
+}
+
+void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label, float meanSpacing,
+                   float depthVariation, CrossingTable& table, const CancelToken* cancel) {
+    const int n = g.size;
+    const size_t count = size_t(n) * n;
+    const float none = std::numeric_limits<float>::quiet_NaN();
+    table.rows.resize(n);
+    for (auto& row : table.rows) row.clear();  // keeps the capacity of a reused table
+    table.right.resize(count);  // every texel is written below
+    table.down.resize(count);
+    table.rightOffset.resize(count);
+    table.downOffset.resize(count);
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y) {
+                const int32_t* row = label.data() + size_t(y) * n;
+                const int32_t* below = label.data() + size_t(wrapNear(y + 1, n)) * n;
+                std::vector<Crossing>& list = table.rows[y];
+                for (int x = 0; x < n; ++x) {
+                    const int a = row[x];
+                    const int right = row[x + 1 < n ? x + 1 : 0], down = below[x];
+                    const size_t texel = size_t(y) * n + x;
+                    table.right[texel] = table.down[texel] = -1;
+                    table.rightOffset[texel] = table.downOffset[texel] = none;
+                    if (right == a && down == a) continue;
+                    const float px = float(x) + 0.5f, py = float(y) + 0.5f;
+                    if (right != a) {
+                        table.right[texel] = int32_t(list.size());
+                        list.push_back(makeCrossing(g, a, right, px, py, 1.0f, 0.0f, meanSpacing,
+                                                    depthVariation));
+                        table.rightOffset[texel] = list.back().rx;
+                    }
+                    if (down != a) {
+                        table.down[texel] = int32_t(list.size());
+                        list.push_back(makeCrossing(g, a, down, px, py, 0.0f, 1.0f, meanSpacing,
+                                                    depthVariation));
+                        table.downOffset[texel] = list.back().ry;
+                    }
+                }
+            }
+        },
+        cancel);
+}
+
+void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& border,
+                         const CancelToken* cancel) {
+    border.rows.resize(n);
+    for (auto& row : border.rows) row.clear();
+    border.first.resize(size_t(n) * n);  // every square is written below
+    border.count.resize(size_t(n) * n);
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y) {
+                const int y2 = wrapNear(y + 1, n);
+                std::vector<BorderSegment>& list = border.rows[y];
+                for (int x = 0; x < n; ++x) {
+                    const int x2 = x + 1 < n ? x + 1 : 0;
+                    const size_t tl = size_t(y) * n + x, tr = size_t(y) * n + x2;
+                    const size_t bl = size_t(y2) * n + x;
+                    float px[4], py[4], pf[4];
+                    int k = 0;
+                    auto add = [&](const std::vector<Crossing>& row, int32_t index, float ox,
+                                   float oy) {
+                        if (index < 0) return;
+                        const Crossing& c = row[index];
+                        px[k] = ox + c.rx;
+                        py[k] = oy + c.ry;
+                        pf[k++] = c.depthFactor;
+                    };
+                    add(table.rows[y], table.right[tl], 0.0f, 0.0f);   // top edge
+                    add(table.rows[y], table.down[tr], 1.0f, 0.0f);    // right edge
+                    add(table.rows[y2], table.right[bl], 0.0f, 1.0f);  // bottom edge
+                    add(table.rows[y], table.down[tl], 0.0f, 0.0f);    // left edge
+                    border.count[tl] = 0;
+                    if (k < 2) continue;
+                    border.first[tl] = int32_t(list.size());
+                    if (k == 2) {
+                        list.push_back({px[0], py[0], px[1], py[1], 0.5f * (pf[0] + pf[1])});
+                        border.count[tl] = 1;
+                        continue;
+                    }
+                    float jx = 0.0f, jy = 0.0f;
+                    for (int i = 0; i < k; ++i) jx += px[i], jy += py[i];
+                    jx /= float(k);
+                    jy /= float(k);
+                    for (int i = 0; i < k; ++i) list.push_back({px[i], py[i], jx, jy, pf[i]});
+                    border.count[tl] = uint8_t(k);
+                }
+            }
+        },
+        cancel);
+}
+
+// Distance to the border and the depth factor of the nearest crack, per texel: two exact
+// transforms find the nearest sample (samples on right edges lie on row lines, those on down
+// edges on column lines); near the border the distance is refined to the border polyline in
+// the 3×3 squares around that sample.
+struct BorderScratch {
+    std::vector<float> d2Right, d2Down;
+    std::vector<int32_t> ownerRight, ownerDown;
+    LineTransformScratch transform;
+    BorderPolyline border;
+};
+
+void borderDistance(int n, const CrossingTable& table, std::vector<float>& distance,
+                    std::vector<float>& depthFactor, BorderScratch& scratch,
+                    const CancelToken* cancel) {
+    auto& [d2Right, d2Down, ownerRight, ownerDown, transform, border] = scratch;
+    periodicNearestLinePoint(n, n, LineAxis::Rows, table.rightOffset.data(), d2Right, ownerRight,
+                             cancel, &transform);
+    periodicNearestLinePoint(n, n, LineAxis::Columns, table.downOffset.data(), d2Down, ownerDown,
+                             cancel, &transform);
+    buildBorderPolyline(n, table, border, cancel);
+    distance.resize(size_t(n) * n);
+    depthFactor.resize(size_t(n) * n);
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y) {
+                for (int x = 0; x < n; ++x) {
+                    const size_t texel = size_t(y) * n + x;
+                    const bool useRight = d2Right[texel] <= d2Down[texel];
+                    const int32_t s = useRight ? ownerRight[texel] : ownerDown[texel];
+                    if (s < 0) {
+                        distance[texel] = float(n);
+                        depthFactor[texel] = 1.0f;
+                        continue;
+                    }
+                    const int sx = s % n, sy = s / n;
+                    const Crossing& nearest =
+                        table.rows[sy][useRight ? table.right[s] : table.down[s]];
+                    float best = std::min(d2Right[texel], d2Down[texel]);
+                    float bestFactor = nearest.depthFactor;
+                    if (best < kPolylineRefineDistance * kPolylineRefineDistance) {
+                        best = kInf;
+                        const int ox = wrapOffset(x, sx, n), oy = wrapOffset(y, sy, n);
+                        for (int j = -1; j <= 1; ++j) {
+                            const int qy = wrapNear(sy + j, n);
+                            for (int i = -1; i <= 1; ++i) {
+                                const size_t q = size_t(qy) * n + wrapNear(sx + i, n);
+                                const int count = border.count[q];
+                                if (!count) continue;
+                                const BorderSegment* seg = border.rows[qy].data() + border.first[q];
+                                // Texel centre relative to the square's origin.
+                                const float px = -float(ox + i), py = -float(oy + j);
+                                for (int k = 0; k < count; ++k) {
+                                    const float ex = seg[k].bx - seg[k].ax, ey = seg[k].by - seg[k].ay;
+                                    const float wx = px - seg[k].ax, wy = py - seg[k].ay;
+                                    const float len2 = ex * ex + ey * ey;
+                                    const float t =
+                                        len2 > 0.0f ? std::clamp((wx * ex + wy * ey) / len2, 0.0f, 1.0f)
+                                                    : 0.0f;
+                                    const float qx = wx - t * ex, qz = wy - t * ey;
+                                    const float d2 = qx * qx + qz * qz;
+                                    if (d2 < best) {
+                                        best = d2;
+                                        bestFactor = seg[k].depthFactor;
+                                    }
+                                }
+                            }
+                        }
+                        best = std::min(best, std::min(d2Right[texel], d2Down[texel]));
+                    }
+                    distance[texel] = std::sqrt(best);
+                    depthFactor[texel] = bestFactor;
+                }
+            }
+        },
+        cancel);
+}
+
+// Separable box blur with wrap-around, radius r, in place (makes the per-crack depth factor
+// continuous where the nearest crack changes).
+void boxBlurWrapped(int n, int r, std::vector<float>& data, std::vector<float>& tmp,
+                    const CancelToken* cancel) {
+    if (r <= 0) return;
+    r = std::min(r, (n - 1) / 2);
+    if (r <= 0) return;
+    const float norm = 1.0f / float(2 * r + 1);
+    tmp.resize(data.size());
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y) {
+                const float* in = data.data() + size_t(y) * n;
+                float* out = tmp.data() + size_t(y) * n;
+                float sum = 0.0f;
+                for (int d = -r; d <= r; ++d) sum += in[wrapNear(d, n)];
+                for (int x = 0; x < n; ++x) {
+                    out[x] = sum * norm;
+                    sum += in[wrapNear(x + r + 1, n)] - in[wrapNear(x - r, n)];
+                }
+            }
+        },
+        cancel);
+    constexpr int kStrip = 64;
+    parallelFor(
+        0, (n + kStrip - 1) / kStrip, 1,
+        [&](int64_t s0, int64_t s1) {
+            float sum[kStrip];
+            for (int64_t s = s0; s < s1; ++s) {
+                const int x0 = int(s) * kStrip, w = std::min(kStrip, n - x0);
+                std::fill(sum, sum + w, 0.0f);
+                for (int d = -r; d <= r; ++d) {
+                    const float* in = tmp.data() + size_t(wrapNear(d, n)) * n + x0;
+                    for (int i = 0; i < w; ++i) sum[i] += in[i];
+                }
+                for (int y = 0; y < n; ++y) {
+                    float* out = data.data() + size_t(y) * n + x0;
+                    const float* add = tmp.data() + size_t(wrapNear(y + r + 1, n)) * n + x0;
+                    const float* sub = tmp.data() + size_t(wrapNear(y - r, n)) * n + x0;
+                    for (int i = 0; i < w; ++i) {
+                        out[i] = sum[i] * norm;
+                        sum[i] += add[i] - sub[i];
+                    }
+                }
+            }
+        },
+        cancel);
+}
+
+// Every buffer of one evaluation (about 90 bytes per texel). The most recently used set is kept
+// for the next call: re-touching fresh pages costs more than the transforms on the target VMs,
+// and dragging a slider evaluates the same size again and again.
+struct CrackScratch {
+    std::vector<int32_t> seedSite, nearestSeed, label, transformRows;
+    std::vector<uint8_t> isSeed, rowUniform;
+    CrossingTable crossings;
+    BorderScratch border;
+    std::vector<float> distance, factor, blurTmp;
+};
+
+class ScratchPool {
+public:
+    std::unique_ptr<CrackScratch> acquire() {
+        std::lock_guard lock(mutex_);
+        return kept_ ? std::move(kept_) : std::make_unique<CrackScratch>();
+    }
+    void release(std::unique_ptr<CrackScratch> scratch) {
+        std::lock_guard lock(mutex_);
+        if (!kept_) kept_ = std::move(scratch);
+    }
+
+private:
+    std::mutex mutex_;
+    std::unique_ptr<CrackScratch> kept_;
+};
+
+ScratchPool& scratchPool() {
+    static ScratchPool pool;
+    return pool;
+}
+
+}  // namespace
+
+CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
+                               const CancelToken* cancel) {
+    const int n = params.resolution;
+    if (n < 8) throw Error("resolution must be at least 8 (got " + std::to_string(n) + ")");
+    const SiteGeometry g = buildGeometry(sites, n, params.pointSites);
+    const int siteCount = int(sites.size());
+
+    const float meanSpacing = float(n) / std::sqrt(float(std::max(siteCount, 1)));
+    const float halfWidth = std::max(0.0f, params.crackWidth) * meanSpacing * 0.5f;  // h0
+    const float domeRadius = 0.5f * meanSpacing;
+
+    CrackMaps maps{Image::single(n, n, "height"), Image::single(n, n, "cell_id", -1.0f),
+                   Image::single(n, n, "distance", float(n)), Image::single(n, n, "mask"),
+                   Image::single(n, n, "occlusion", 1.0f)};
+    if (siteCount == 0) {
+        std::fill_n(maps.height.channel(0), maps.height.pixelCount(), params.bulge * halfWidth);
+        return maps;
+    }
+
+    std::unique_ptr<CrackScratch> scratch = scratchPool().acquire();
+    struct Release {
+        std::unique_ptr<CrackScratch>& s;
+        ~Release() { scratchPool().release(std::move(s)); }
+    } release{scratch};
+    auto& [seedSite, nearestSeed, label, transformRows, isSeed, rowUniform, crossings, border,
+           distance, factor, blurTmp] = *scratch;
+
+    // 1. Nearest site per texel: rasterised seeds → labelled distance transform → exact.
+    rasteriseSites(g, seedSite);
+    isSeed.resize(seedSite.size());
+    for (size_t i = 0; i < seedSite.size(); ++i) isSeed[i] = seedSite[i] >= 0;
+    periodicNearestSeed(n, n, isSeed.data(), nearestSeed, cancel, &transformRows);
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {  // seed texel → its site, in place
+            for (size_t i = size_t(y0) * n; i < size_t(y1) * n; ++i)
+                nearestSeed[i] = seedSite[nearestSeed[i]];
+        },
+        cancel);
+    refineLabels(g, nearestSeed, label, rowUniform, cancel);
+
+    // 2. Border samples on label-changing texel edges, then distance to them.
+    findCrossings(g, label, meanSpacing, params.depthVariation, crossings, cancel);
+    borderDistance(n, crossings, distance, factor, border, cancel);
+    boxBlurWrapped(n, std::max(1, int(std::lround(halfWidth))), factor, blurTmp, cancel);
+
+    // 3. Profiles: height, mask, occlusion.
+    const float kappa = std::pow(4.0f, std::clamp(params.sharpness, 0.0f, 1.0f));
+    const bool gaussian = std::abs(kappa - 2.0f) < 1e-6f;
+    const float ln2 = std::log(2.0f);
+    const float depth = std::max(0.0f, params.depth);
+    std::vector<float> siteIdValue(siteCount);
+    for (int s = 0; s < siteCount; ++s) siteIdValue[s] = float(sites.sites()[s].id);
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            for (size_t i = size_t(y0) * n; i < size_t(y1) * n; ++i) {
+                const float d = distance[i];
+                const float f = std::max(0.0f, factor[i]);
+                const float h = std::max(1e-3f, halfWidth * std::sqrt(f));  // crack half-width
+                const float u = d / h;
+                const float profile = gaussian ? std::exp(-ln2 * u * u)
+                                               : std::exp(-ln2 * std::pow(u, kappa));
+                const float t = std::min(d / domeRadius, 1.0f);
+                const float dome = 1.0f - (1.0f - t) * (1.0f - t);
+                maps.height.channel(0)[i] =
+                    params.bulge * halfWidth * dome - depth * halfWidth * f * profile;
+                maps.cellId.channel(0)[i] = siteIdValue[label[i]];
+                maps.crackDistance.channel(0)[i] = d;
+                maps.crackMask.channel(0)[i] = std::clamp(h - d + 0.5f, 0.0f, 1.0f) *
+                                               (f > 0.0f ? 1.0f : 0.0f);
+                // Cosine-weighted sky seen from the bottom of a groove of aspect depth/half-width a
+                // is 1/sqrt(1 + a²); the profile fades it out to the plateau.
+                const float aspect = depth * std::sqrt(f);
+                const float bottom = 1.0f / std::sqrt(1.0f + aspect * aspect);
+                maps.occlusion.channel(0)[i] = 1.0f - (1.0f - bottom) * profile;
+            }
+        },
+        cancel);
+    return maps;
+}
+
+}  // namespace mg
