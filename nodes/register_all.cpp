@@ -8,7 +8,10 @@ void registerBuiltinNodes(NodeRegistry& registry) {
     registerProceduralNodes(registry);
     registerBtfNodes(registry);
     registerFeatureNodes(registry);
+    registerSynthesisNodes(registry);
     registerRenderNodes(registry);
+    registerMorphNodes(registry);
+    registerExportNodes(registry);
 }
 
 const NodeRegistry& builtinRegistry() {

@@ -1,0 +1,6 @@
+# All .cpp files of the family (algorithms and node bindings) go into mesograph_nodes.
+file(GLOB family_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+target_sources(mesograph_nodes PRIVATE ${family_sources})
+# PCA of neighbourhood covariances (self-adjoint eigen-decomposition).
+find_package(Eigen3 REQUIRED NO_MODULE GLOBAL)
+target_link_libraries(mesograph_nodes PUBLIC Eigen3::Eigen)

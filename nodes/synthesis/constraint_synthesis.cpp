@@ -1,0 +1,688 @@
+#include "nodes/synthesis/constraint_synthesis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <string>
+
+#include "graph/error.h"
+#include "graph/parallel.h"
+#include "nodes/synthesis/k_coherence.h"
+
+namespace mg {
+
+namespace {
+
+// ---- small fixed-size vector helpers (GCC/Clang vector extensions: SSE on x86, NEON on ARM)
+
+typedef float v4 __attribute__((vector_size(16)));
+
+inline v4 load4(const float* p) {
+    v4 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+inline void store4(float* p, v4 v) { std::memcpy(p, &v, sizeof v); }
+inline float hsum(v4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+
+template <int N>
+inline v4 squaredDistance4(const float* a, const float* b) {
+    v4 acc = {0, 0, 0, 0};
+    for (int i = 0; i < N; i += 4) {
+        const v4 t = load4(a + i) - load4(b + i);
+        acc += t * t;
+    }
+    return acc;
+}
+
+// ---- packed source coordinates: v << 16 | u (sources are at most 65535 texels wide)
+
+inline uint32_t pack(int u, int v) { return uint32_t(v) << 16 | uint32_t(u); }
+inline int coordU(uint32_t c) { return int(c & 0xFFFFu); }
+inline int coordV(uint32_t c) { return int(c >> 16); }
+
+struct SourceTorus {
+    int W, H;
+    int index(uint32_t c) const { return coordV(c) * W + coordU(c); }
+    // Shifts by (du, dv) with |du| < W, |dv| < H.
+    uint32_t shift(uint32_t c, int du, int dv) const {
+        int u = coordU(c) + du, v = coordV(c) + dv;
+        u += u < 0 ? W : 0;
+        u -= u >= W ? W : 0;
+        v += v < 0 ? H : 0;
+        v -= v >= H ? H : 0;
+        return pack(u, v);
+    }
+};
+
+int paddedSize(int n) { return n <= 8 ? 8 : 16; }
+
+uint64_t splitmix(uint64_t z) {
+    z += 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+// Planar D-channel image → texel-interleaved, zero-padded to `padded` floats per texel.
+std::vector<float> interleave(const Image& img, int padded) {
+    const size_t N = img.pixelCount();
+    std::vector<float> out(N * padded, 0.0f);
+    for (int c = 0; c < img.channelCount(); ++c) {
+        const float* src = img.channel(c);
+        for (size_t i = 0; i < N; ++i) out[i * padded + c] = src[i];
+    }
+    return out;
+}
+
+Image deinterleave(const std::vector<float>& data, int width, int height, int dims, int padded) {
+    std::vector<std::string> names;
+    for (int d = 0; d < dims; ++d) names.push_back("app" + std::to_string(d));
+    Image img(width, height, names);
+    const size_t N = img.pixelCount();
+    for (int d = 0; d < dims; ++d) {
+        float* dst = img.channel(d);
+        for (size_t i = 0; i < N; ++i) dst[i] = data[i * padded + d];
+    }
+    return img;
+}
+
+// Mean of the 2×2 children (2p + δ, wrapped) of a finer level: the box stack (source, children
+// `half` texels apart on the same grid) and the box pyramid (target, half-size grid).
+std::vector<float> coarsenStack(const std::vector<float>& finer, int W, int H, int half,
+                                int padded) {
+    std::vector<float> out(finer.size());
+    for (int y = 0; y < H; ++y) {
+        const int y2 = (y + half) % H;
+        for (int x = 0; x < W; ++x) {
+            const int x2 = (x + half) % W;
+            const float* a = &finer[(size_t(y) * W + x) * padded];
+            const float* b = &finer[(size_t(y) * W + x2) * padded];
+            const float* c = &finer[(size_t(y2) * W + x) * padded];
+            const float* d = &finer[(size_t(y2) * W + x2) * padded];
+            float* o = &out[(size_t(y) * W + x) * padded];
+            for (int i = 0; i < padded; ++i) o[i] = ((a[i] + b[i]) + (c[i] + d[i])) * 0.25f;
+        }
+    }
+    return out;
+}
+
+std::vector<float> coarsenPyramid(const std::vector<float>& finer, int fw, int fh, int cw,
+                                  int ch, int padded) {
+    std::vector<float> out(size_t(cw) * ch * padded);
+    for (int y = 0; y < ch; ++y) {
+        const int y0 = (2 * y) % fh, y1 = (2 * y + 1) % fh;
+        for (int x = 0; x < cw; ++x) {
+            const int x0 = (2 * x) % fw, x1 = (2 * x + 1) % fw;
+            const float* a = &finer[(size_t(y0) * fw + x0) * padded];
+            const float* b = &finer[(size_t(y0) * fw + x1) * padded];
+            const float* c = &finer[(size_t(y1) * fw + x0) * padded];
+            const float* d = &finer[(size_t(y1) * fw + x1) * padded];
+            float* o = &out[(size_t(y) * cw + x) * padded];
+            for (int i = 0; i < padded; ++i) o[i] = ((a[i] + b[i]) + (c[i] + d[i])) * 0.25f;
+        }
+    }
+    return out;
+}
+
+int guidanceBinOf(const SynthesisLevel& level, int bins, const float* v) {
+    int index = 0, stride = 1;
+    for (int d = 0; d < level.guidanceDims; ++d) {
+        int b = int((v[d] - level.binLow[d]) * level.binScale[d]);
+        b = std::clamp(b, 0, bins - 1);
+        index += b * stride;
+        stride *= bins;
+    }
+    return index;
+}
+
+void buildGuidanceTable(SynthesisLevel& level, const SynthesisPrecompute& pre) {
+    const int bins = pre.params.guidanceBins, M = pre.params.guidanceEntries;
+    const int W = pre.width, H = pre.height, P = pre.paddedDims;
+    const size_t N = size_t(W) * H;
+    level.guidanceDims = std::min(3, pre.dims);
+    for (int d = 0; d < level.guidanceDims; ++d) {
+        float lo = level.appearance[d], hi = lo;
+        for (size_t i = 0; i < N; ++i) {
+            lo = std::min(lo, level.appearance[i * P + d]);
+            hi = std::max(hi, level.appearance[i * P + d]);
+        }
+        level.binLow[d] = lo;
+        level.binScale[d] = hi > lo ? float(bins) / (hi - lo) : 0.0f;
+    }
+    int binCount = 1;
+    for (int d = 0; d < level.guidanceDims; ++d) binCount *= bins;
+    std::vector<std::vector<uint32_t>> members(binCount);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x)
+            members[guidanceBinOf(level, bins, &level.appearance[(size_t(y) * W + x) * P])]
+                .push_back(pack(x, y));
+    level.guidanceTable.assign(size_t(binCount) * M, 0);
+    // Filled bins take evenly spaced members; empty bins copy the nearest filled bin (breadth-
+    // first over the bin grid, seeded in bin order, so the choice is deterministic).
+    std::vector<int> sourceBin(binCount, -1);
+    std::deque<int> queue;
+    for (int b = 0; b < binCount; ++b) {
+        const auto& list = members[b];
+        if (list.empty()) continue;
+        for (int m = 0; m < M; ++m)
+            level.guidanceTable[size_t(b) * M + m] = list[size_t(m) * list.size() / M];
+        sourceBin[b] = b;
+        queue.push_back(b);
+    }
+    while (!queue.empty()) {
+        const int b = queue.front();
+        queue.pop_front();
+        int stride = 1;
+        for (int d = 0; d < level.guidanceDims; ++d, stride *= bins) {
+            const int coord = (b / stride) % bins;
+            for (int step : {-1, 1}) {
+                if (coord + step < 0 || coord + step >= bins) continue;
+                const int nbIndex = b + step * stride;
+                if (sourceBin[nbIndex] >= 0) continue;
+                sourceBin[nbIndex] = sourceBin[b];
+                for (int m = 0; m < M; ++m)
+                    level.guidanceTable[size_t(nbIndex) * M + m] =
+                        level.guidanceTable[size_t(sourceBin[b]) * M + m];
+                queue.push_back(nbIndex);
+            }
+        }
+    }
+}
+
+// ---- the per-level view the correction kernels read
+
+struct LevelView {
+    SourceTorus src;
+    int h = 1, k = 1;
+    const float* E = nullptr;       // source stack level, N × DP
+    const float* R = nullptr;       // source runtime vectors, N × RP (compact)
+    const uint32_t* K = nullptr;    // k-coherence sets
+    const uint32_t* G = nullptr;    // guidance table
+    int M = 0;                      // guidance entries per bin
+    int Wl = 0, Hl = 0;             // target level size
+    const float* T = nullptr;       // target level, Nl × DP
+    const float* Tq = nullptr;      // target runtime vectors, Nl × RP (compact)
+    const int32_t* bin = nullptr;   // guidance bin per target texel
+    const float* Bq = nullptr;      // compact projection, [o][i][r]
+    const float* cq = nullptr;      // compact projection constant (RP)
+    float guidance = 0, penalty = 1;
+    // window mode: sample offsets sorted by ring, in target-level texels and source floats
+    const Offset* windowOffsets = nullptr;
+    const int* sourceOffsetFloats = nullptr;
+};
+
+constexpr int kCompactSamples = 5;
+constexpr int kCompactDx[kCompactSamples] = {0, -1, 1, -1, 1};
+constexpr int kCompactDy[kCompactSamples] = {0, -1, -1, 1, 1};
+
+// Runtime projection of the 5 compact samples (each DP floats) → RP floats.
+template <int DP, int RP>
+inline void projectCompact(const LevelView& L, const float* const* samples, float* out) {
+    v4 acc[RP / 4];
+    for (int r = 0; r < RP / 4; ++r) acc[r] = -load4(L.cq + 4 * r);
+    for (int o = 0; o < kCompactSamples; ++o) {
+        const float* b = L.Bq + size_t(o) * DP * RP;
+        const float* e = samples[o];
+        for (int i = 0; i < DP; ++i) {
+            const float ei = e[i];
+            for (int r = 0; r < RP / 4; ++r) acc[r] += load4(b + i * RP + 4 * r) * ei;
+        }
+    }
+    for (int r = 0; r < RP / 4; ++r) store4(out + 4 * r, acc[r]);
+}
+
+template <int DP, int RP>
+uint32_t correctCompact(const LevelView& L, const uint32_t* S, int x, int y) {
+    const int W = L.Wl;
+    const int xm = x ? x - 1 : W - 1, xp = x + 1 < W ? x + 1 : 0;
+    const int ym = y ? y - 1 : L.Hl - 1, yp = y + 1 < L.Hl ? y + 1 : 0;
+    const uint32_t nb[kCompactSamples] = {S[size_t(y) * W + x], S[size_t(ym) * W + xm],
+                                          S[size_t(ym) * W + xp], S[size_t(yp) * W + xm],
+                                          S[size_t(yp) * W + xp]};
+    const float* samples[kCompactSamples];
+    for (int o = 0; o < kCompactSamples; ++o) samples[o] = L.E + size_t(L.src.index(nb[o])) * DP;
+    float q[RP];
+    projectCompact<DP, RP>(L, samples, q);
+    const float* tq = L.Tq + (size_t(y) * W + x) * RP;
+    const float g = L.guidance, ng = 1.0f - g;
+    for (int r = 0; r < RP; ++r) q[r] = ng * q[r] + g * tq[r];
+
+    float best = INFINITY;
+    uint32_t bestCoord = nb[0];
+    auto evaluate = [&](uint32_t c, float factor) {
+        const float d = hsum(squaredDistance4<RP>(q, L.R + size_t(L.src.index(c)) * RP)) * factor;
+        if (d < best) {
+            best = d;
+            bestCoord = c;
+        }
+    };
+    uint32_t bases[kCompactSamples];
+    int baseCount = 0;
+    for (int o = 0; o < kCompactSamples; ++o) {
+        const uint32_t base = L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o]);
+        bool seen = false;
+        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
+        if (seen) continue;
+        bases[baseCount++] = base;
+        evaluate(base, 1.0f);
+        const uint32_t* set = L.K + size_t(L.src.index(base)) * L.k;
+        for (int j = 1; j < L.k; ++j) evaluate(set[j], L.penalty);
+    }
+    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * W + x]) * L.M;
+    for (int m = 0; m < L.M; ++m) evaluate(guide[m], L.penalty);
+    return bestCoord;
+}
+
+template <int DP, int WIN>
+uint32_t correctWindow(const LevelView& L, const uint32_t* S, int x, int y) {
+    constexpr int n = WIN * WIN, reach = WIN / 2;
+    constexpr int sources = 9;  // the 3×3 ring: the first 9 ring-sorted offsets
+    const int W = L.Wl;
+    float q[n][DP];
+    uint32_t nb[sources];
+    const float g = L.guidance, ng = 1.0f - g;
+    for (int o = 0; o < n; ++o) {
+        const int sx = wrapIndex(x + L.windowOffsets[o].dx, W);
+        const int sy = wrapIndex(y + L.windowOffsets[o].dy, L.Hl);
+        const uint32_t c = S[size_t(sy) * W + sx];
+        if (o < sources) nb[o] = c;
+        const float* e = L.E + size_t(L.src.index(c)) * DP;
+        const float* t = L.T + (size_t(sy) * W + sx) * DP;
+        for (int i = 0; i < DP; i += 4)
+            store4(q[o] + i, load4(e + i) * ng + load4(t + i) * g);
+    }
+    const int margin = reach * L.h;
+    float best = INFINITY;
+    uint32_t bestCoord = nb[0];
+    auto evaluate = [&](uint32_t c, float factor) {
+        const int cu = coordU(c), cv = coordV(c);
+        const bool interior = cu >= margin && cu + margin < L.src.W && cv >= margin &&
+                              cv + margin < L.src.H;
+        const float* centre = L.E + size_t(L.src.index(c)) * DP;
+        v4 acc = {0, 0, 0, 0};
+        for (int o = 0; o < n; ++o) {
+            const float* e;
+            if (interior) {
+                e = centre + L.sourceOffsetFloats[o];
+            } else {
+                const int u = wrapIndex(cu + L.windowOffsets[o].dx * L.h, L.src.W);
+                const int v = wrapIndex(cv + L.windowOffsets[o].dy * L.h, L.src.H);
+                e = L.E + (size_t(v) * L.src.W + u) * DP;
+            }
+            acc += squaredDistance4<DP>(q[o], e);
+            // Exact early termination: the partial sum only grows.
+            if ((o & 3) == 3 && hsum(acc) * factor >= best) return;
+        }
+        const float d = hsum(acc) * factor;
+        if (d < best) {
+            best = d;
+            bestCoord = c;
+        }
+    };
+    uint32_t bases[sources];
+    int baseCount = 0;
+    for (int o = 0; o < sources; ++o) {
+        const uint32_t base = L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
+                                          -L.h * L.windowOffsets[o].dy);
+        bool seen = false;
+        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
+        if (seen) continue;
+        bases[baseCount++] = base;
+        evaluate(base, 1.0f);
+        const uint32_t* set = L.K + size_t(L.src.index(base)) * L.k;
+        for (int j = 1; j < L.k; ++j) evaluate(set[j], L.penalty);
+    }
+    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * W + x]) * L.M;
+    for (int m = 0; m < L.M; ++m) evaluate(guide[m], L.penalty);
+    return bestCoord;
+}
+
+using CorrectFn = uint32_t (*)(const LevelView&, const uint32_t*, int, int);
+
+CorrectFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP) {
+    switch (mode) {
+        case SynthesisNeighbourhood::Compact:
+            if (DP == 8) return RP == 8 ? correctCompact<8, 8> : correctCompact<8, 16>;
+            return RP == 8 ? correctCompact<16, 8> : correctCompact<16, 16>;
+        case SynthesisNeighbourhood::Window3:
+            return DP == 8 ? correctWindow<8, 3> : correctWindow<16, 3>;
+        case SynthesisNeighbourhood::Window5:
+            return DP == 8 ? correctWindow<8, 5> : correctWindow<16, 5>;
+    }
+    return nullptr;
+}
+
+// Window offsets sorted by ring (Chebyshev radius), raster order within a ring: the centre and
+// the 3×3 ring come first (candidate sources, and the most telling terms for early exits).
+std::vector<Offset> ringSortedOffsets(int window) {
+    std::vector<Offset> offsets = windowOffsets(window);
+    std::stable_sort(offsets.begin(), offsets.end(), [](const Offset& a, const Offset& b) {
+        return std::max(std::abs(a.dx), std::abs(a.dy)) <
+               std::max(std::abs(b.dx), std::abs(b.dy));
+    });
+    return offsets;
+}
+
+int windowOf(SynthesisNeighbourhood mode) {
+    return mode == SynthesisNeighbourhood::Window5 ? 5 : 3;
+}
+
+}  // namespace
+
+std::vector<Offset> synthesisNeighbourhoodOffsets(SynthesisNeighbourhood mode) {
+    if (mode == SynthesisNeighbourhood::Compact) {
+        std::vector<Offset> o;
+        for (int i = 0; i < kCompactSamples; ++i) o.push_back({kCompactDx[i], kCompactDy[i]});
+        return o;
+    }
+    return ringSortedOffsets(windowOf(mode));
+}
+
+size_t SynthesisPrecompute::memoryBytes() const {
+    size_t bytes = sizeof(*this);
+    for (const auto& l : levels)
+        bytes += (l.appearance.size() + l.runtime.size() + l.runtimePca.basis.size()) *
+                     sizeof(float) +
+                 (l.kCoherence.size() + l.guidanceTable.size()) * sizeof(uint32_t);
+    return bytes;
+}
+
+namespace {
+
+void checkSource(const Image& app, const SynthesisPrecomputeParams& p) {
+    if (app.empty()) throw Error("synthesis: the source appearance image is empty");
+    if (app.channelCount() > 16)
+        throw Error("synthesis: at most 16 appearance dimensions, got " +
+                    std::to_string(app.channelCount()));
+    if (app.width() > 65535 || app.height() > 65535)
+        throw Error("synthesis: the source is larger than 65535 texels");
+    if (app.width() < 4 || app.height() < 4)
+        throw Error("synthesis: the source must be at least 4×4 texels");
+    if (p.k < 1 || p.k > 64) throw Error("synthesis: k must be in 1..64");
+    if (p.runtimeDims < 1 || p.runtimeDims > 16)
+        throw Error("synthesis: runtime dimensions must be in 1..16");
+    if (p.guidanceBins < 1 || p.guidanceBins > 64)
+        throw Error("synthesis: guidance bins must be in 1..64");
+    if (p.guidanceEntries < 0 || p.guidanceEntries > 16)
+        throw Error("synthesis: guidance entries must be in 0..16");
+}
+
+int stackLevelCount(int W, int H, int maxLevels) {
+    int levels = 1;
+    while ((1 << levels) <= std::min(W, H) / 4) ++levels;
+    return maxLevels > 0 ? std::min(levels, maxLevels) : levels;
+}
+
+}  // namespace
+
+void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppearance,
+                             const CancelToken* cancel) {
+    const int W = pre.width, H = pre.height;
+    for (size_t l = 0; l < pre.levels.size(); ++l) {
+        SynthesisLevel& level = pre.levels[l];
+        level.spacing = 1 << l;
+        level.appearance = l == 0 ? interleave(sourceAppearance, pre.paddedDims)
+                                  : coarsenStack(pre.levels[l - 1].appearance, W, H,
+                                                 level.spacing / 2, pre.paddedDims);
+        buildGuidanceTable(level, pre);
+        if (cancel) cancel->checkCancelled();
+    }
+}
+
+SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
+                                        const SynthesisPrecomputeParams& params,
+                                        const CancelToken* cancel, const ProgressFn& progress) {
+    checkSource(sourceAppearance, params);
+    SynthesisPrecompute pre;
+    pre.width = sourceAppearance.width();
+    pre.height = sourceAppearance.height();
+    pre.dims = sourceAppearance.channelCount();
+    pre.paddedDims = paddedSize(pre.dims);
+    pre.params = params;
+    const int levelCount = stackLevelCount(pre.width, pre.height, params.maxLevels);
+    pre.levels.resize(levelCount);
+    rebuildDerivedLevelData(pre, sourceAppearance, cancel);
+
+    const std::vector<Offset> offsets = synthesisNeighbourhoodOffsets(params.neighbourhood);
+    int runtimeDims = std::min(params.runtimeDims, int(offsets.size()) * pre.dims);
+    pre.runtimePaddedDims = paddedSize(runtimeDims);
+    const int W = pre.width, H = pre.height, RP = pre.runtimePaddedDims;
+    for (int l = 0; l < levelCount; ++l) {
+        SynthesisLevel& level = pre.levels[l];
+        const Image planar = deinterleave(level.appearance, W, H, pre.dims, pre.paddedDims);
+        level.runtimePca =
+            computeNeighbourhoodPca(planar, offsets, runtimeDims, {}, level.spacing, cancel);
+        const Image projected = projectNeighbourhoods(level.runtimePca, planar, level.spacing,
+                                                      cancel);
+        level.runtime = interleave(projected, RP);
+        const int exclusion = std::clamp(level.spacing, 1, std::max(1, std::min(W, H) / 8));
+        const int stride = std::max(1, level.spacing / 2);
+        const std::vector<int32_t> sets = computeKCoherence(level.runtime.data(), RP, W, H,
+                                                            params.k, exclusion, stride, cancel);
+        level.kCoherence.resize(sets.size());
+        for (size_t i = 0; i < sets.size(); ++i)
+            level.kCoherence[i] = pack(sets[i] % W, sets[i] / W);
+        if (progress) progress(float(l + 1) / float(levelCount));
+    }
+    return pre;
+}
+
+SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAppearance,
+                           const SynthesisParams& params, const CancelToken* cancel,
+                           const ProgressFn& progress) {
+    if (pre.levels.empty()) throw Error("synthesis: the source precomputation is empty");
+    if (targetAppearance.channelCount() != pre.dims)
+        throw Error("synthesis: the target has " +
+                    std::to_string(targetAppearance.channelCount()) +
+                    " appearance dimensions, the source " + std::to_string(pre.dims));
+    if (params.correctionPasses < 0 || params.correctionPasses > 16)
+        throw Error("synthesis: correction passes must be in 0..16");
+    if (!(params.guidance >= 0 && params.guidance <= 1))
+        throw Error("synthesis: guidance must be in [0, 1]");
+    if (!(params.coherence >= 0 && std::isfinite(params.coherence)))
+        throw Error("synthesis: coherence weight must be ≥ 0");
+    if (!(params.jitter >= 0 && params.jitter <= 1))
+        throw Error("synthesis: jitter must be in [0, 1]");
+
+    const int Wt = targetAppearance.width(), Ht = targetAppearance.height();
+    const int DP = pre.paddedDims, RP = pre.runtimePaddedDims;
+    const SynthesisNeighbourhood mode = pre.params.neighbourhood;
+    const bool compact = mode == SynthesisNeighbourhood::Compact;
+    const SourceTorus src{pre.width, pre.height};
+
+    int levelCount = int(pre.levels.size());
+    int targetLevels = 1;
+    while ((1 << targetLevels) <= std::max(1, std::min(Wt, Ht) / 2)) ++targetLevels;
+    levelCount = std::min(levelCount, targetLevels);
+    if (params.levels > 0) levelCount = std::min(levelCount, params.levels);
+
+    // Target pyramid (box means), sizes halving with rounding up.
+    std::vector<int> lw(levelCount), lh(levelCount);
+    std::vector<std::vector<float>> targetLevels_(levelCount);
+    lw[0] = Wt;
+    lh[0] = Ht;
+    targetLevels_[0] = interleave(targetAppearance, DP);
+    for (int l = 1; l < levelCount; ++l) {
+        lw[l] = (lw[l - 1] + 1) / 2;
+        lh[l] = (lh[l - 1] + 1) / 2;
+        targetLevels_[l] =
+            coarsenPyramid(targetLevels_[l - 1], lw[l - 1], lh[l - 1], lw[l], lh[l], DP);
+    }
+
+    const std::vector<Offset> offsets = synthesisNeighbourhoodOffsets(mode);
+    const int lattice = mode == SynthesisNeighbourhood::Window5 ? 3 : 2;
+    const float penalty = 1.0f + params.coherence;
+
+    std::vector<uint32_t> current, staged, coarser;
+    std::vector<float> targetRuntime, basis, constant;
+    std::vector<int32_t> bins;
+    std::vector<int> sourceOffsetFloats;
+
+    for (int l = levelCount - 1; l >= 0; --l) {
+        const SynthesisLevel& level = pre.levels[l];
+        const int Wl = lw[l], Hl = lh[l], h = level.spacing;
+        const size_t Nl = size_t(Wl) * Hl;
+
+        // Upsample the coarser level's coordinates (or start from the origin), then jitter.
+        current.assign(Nl, 0);
+        if (l < levelCount - 1) {
+            const int cw = lw[l + 1];
+            parallelForRows(Hl, [&](int y0, int y1) {
+                for (int y = y0; y < y1; ++y)
+                    for (int x = 0; x < Wl; ++x) {
+                        const uint32_t parent = coarser[size_t(y / 2) * cw + x / 2];
+                        current[size_t(y) * Wl + x] = src.shift(parent, (x & 1) * h, (y & 1) * h);
+                    }
+            }, nullptr, 32);
+        }
+        if (params.jitter > 0) {
+            const float amplitude = float(h) * params.jitter;
+            parallelForRows(Hl, [&](int y0, int y1) {
+                for (int y = y0; y < y1; ++y)
+                    for (int x = 0; x < Wl; ++x) {
+                        const uint64_t r =
+                            splitmix(params.seed ^ splitmix(uint64_t(l) << 48 ^
+                                                            uint64_t(y) << 24 ^ uint64_t(x)));
+                        const float zx = float(r & 0xFFFFFF) / float(0xFFFFFF) * 2.0f - 1.0f;
+                        const float zy = float((r >> 32) & 0xFFFFFF) / float(0xFFFFFF) * 2.0f - 1.0f;
+                        const int du = int(std::floor(amplitude * zx + 0.5f));
+                        const int dv = int(std::floor(amplitude * zy + 0.5f));
+                        uint32_t& c = current[size_t(y) * Wl + x];
+                        c = src.shift(c, du, dv);
+                    }
+            }, nullptr, 32);
+        }
+
+        LevelView view;
+        view.src = src;
+        view.h = h;
+        view.k = pre.params.k;
+        view.E = level.appearance.data();
+        view.R = level.runtime.data();
+        view.K = level.kCoherence.data();
+        view.G = level.guidanceTable.data();
+        view.M = pre.params.guidanceEntries;
+        view.Wl = Wl;
+        view.Hl = Hl;
+        view.T = targetLevels_[l].data();
+        view.guidance = params.guidance;
+        view.penalty = penalty;
+
+        // Guidance bins of the target texels, by their leading appearance components.
+        bins.resize(Nl);
+        for (size_t i = 0; i < Nl; ++i)
+            bins[i] = guidanceBinOf(level, pre.params.guidanceBins, view.T + i * DP);
+        view.bin = bins.data();
+
+        if (compact) {
+            // The runtime projection as [sample][input][output] with zero padding.
+            const NeighbourhoodPca& pca = level.runtimePca;
+            basis.assign(size_t(kCompactSamples) * DP * RP, 0.0f);
+            constant.assign(RP, 0.0f);
+            for (int r = 0; r < pca.dims; ++r) {
+                double k = 0;
+                for (int o = 0; o < kCompactSamples; ++o)
+                    for (int i = 0; i < pre.dims; ++i) {
+                        const float b = pca.basis[size_t(r) * pca.inputSize() + o * pre.dims + i];
+                        basis[(size_t(o) * DP + i) * RP + r] = b;
+                        k += double(b) * pca.channelMean[i];
+                    }
+                constant[r] = float(k);
+            }
+            view.Bq = basis.data();
+            view.cq = constant.data();
+            targetRuntime.assign(Nl * RP, 0.0f);
+            parallelForRows(Hl, [&](int y0, int y1) {
+                for (int y = y0; y < y1; ++y)
+                    for (int x = 0; x < Wl; ++x) {
+                        const float* samples[kCompactSamples];
+                        for (int o = 0; o < kCompactSamples; ++o)
+                            samples[o] = view.T + (size_t(wrapIndex(y + kCompactDy[o], Hl)) * Wl +
+                                                   wrapIndex(x + kCompactDx[o], Wl)) * DP;
+                        const int RPc = RP;
+                        float* out = targetRuntime.data() + (size_t(y) * Wl + x) * RPc;
+                        if (DP == 8 && RP == 8) projectCompact<8, 8>(view, samples, out);
+                        else if (DP == 8) projectCompact<8, 16>(view, samples, out);
+                        else if (RP == 8) projectCompact<16, 8>(view, samples, out);
+                        else projectCompact<16, 16>(view, samples, out);
+                    }
+            }, cancel, 16);
+            view.Tq = targetRuntime.data();
+        } else {
+            sourceOffsetFloats.resize(offsets.size());
+            for (size_t o = 0; o < offsets.size(); ++o)
+                sourceOffsetFloats[o] =
+                    (offsets[o].dy * h * pre.width + offsets[o].dx * h) * DP;
+            view.windowOffsets = offsets.data();
+            view.sourceOffsetFloats = sourceOffsetFloats.data();
+        }
+
+        const CorrectFn correct = pickKernel(mode, DP, RP);
+        // In place is safe when the sub-lattice divides the torus: then no texel reads another
+        // texel of its own sub-lattice. Otherwise results go through a staging buffer.
+        const bool inPlace = Wl % lattice == 0 && Hl % lattice == 0;
+        if (!inPlace) staged.resize(Nl);
+        for (int pass = 0; pass < params.correctionPasses; ++pass)
+            for (int sub = 0; sub < lattice * lattice; ++sub) {
+                const int sx = sub % lattice, sy = sub / lattice;
+                if (sx >= Wl || sy >= Hl) continue;
+                const int rows = (Hl - sy + lattice - 1) / lattice;
+                const int texelsPerRow = (Wl - sx + lattice - 1) / lattice;
+                const int grain = std::max(1, 2048 / std::max(1, texelsPerRow));
+                uint32_t* out = inPlace ? current.data() : staged.data();
+                parallelFor(0, rows, grain, [&](int64_t r0, int64_t r1) {
+                    for (int64_t r = r0; r < r1; ++r) {
+                        const int y = sy + int(r) * lattice;
+                        for (int x = sx; x < Wl; x += lattice)
+                            out[size_t(y) * Wl + x] = correct(view, current.data(), x, y);
+                    }
+                }, cancel);
+                if (!inPlace)
+                    for (int y = sy; y < Hl; y += lattice)
+                        for (int x = sx; x < Wl; x += lattice)
+                            current[size_t(y) * Wl + x] = staged[size_t(y) * Wl + x];
+            }
+        if (cancel) cancel->checkCancelled();
+        if (progress) progress(float(levelCount - l) / float(levelCount));
+        std::swap(coarser, current);
+    }
+
+    // `coarser` holds the finest level now.
+    SynthesisResult result{CoordMap(Wt, Ht, pre.width, pre.height),
+                           Image::single(Wt, Ht, "error"), levelCount};
+    const float* E0 = pre.levels[0].appearance.data();
+    const float* T0 = targetLevels_[0].data();
+    for (int y = 0; y < Ht; ++y)
+        for (int x = 0; x < Wt; ++x) {
+            const size_t i = size_t(y) * Wt + x;
+            const uint32_t c = coarser[i];
+            result.coords.u(x, y) = float(coordU(c));
+            result.coords.v(x, y) = float(coordV(c));
+            const float* e = E0 + size_t(src.index(c)) * DP;
+            const float* t = T0 + i * DP;
+            float s = 0;
+            for (int d = 0; d < pre.dims; ++d) s += (t[d] - e[d]) * (t[d] - e[d]);
+            result.guidanceError.at(x, y) = std::sqrt(s);
+        }
+    return result;
+}
+
+Image lookupThroughCoords(const Image& source, const CoordMap& coords) {
+    if (coords.sourceWidth() != source.width() || coords.sourceHeight() != source.height())
+        throw Error("coordinate map indexes a " + std::to_string(coords.sourceWidth()) + "x" +
+                    std::to_string(coords.sourceHeight()) + " source, the image is " +
+                    std::to_string(source.width()) + "x" + std::to_string(source.height()));
+    Image out(coords.width(), coords.height(), source.channelNames());
+    for (int c = 0; c < source.channelCount(); ++c)
+        for (int y = 0; y < coords.height(); ++y)
+            for (int x = 0; x < coords.width(); ++x) {
+                const int u = wrapIndex(int(std::lround(coords.u(x, y))), source.width());
+                const int v = wrapIndex(int(std::lround(coords.v(x, y))), source.height());
+                out.at(x, y, c) = source.at(u, v, c);
+            }
+    return out;
+}
+
+}  // namespace mg

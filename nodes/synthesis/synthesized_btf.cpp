@@ -1,0 +1,44 @@
+#include "nodes/synthesis/synthesized_btf.h"
+
+#include <cmath>
+#include <string>
+
+#include "graph/error.h"
+#include "graph/hash.h"
+
+namespace mg {
+
+SynthesizedBtf::SynthesizedBtf(CoordMapPtr coords, BtfPtr source)
+    : coords_(std::move(coords)), source_(std::move(source)) {
+    if (!coords_ || !source_) throw Error("synthesized BTF: missing coordinates or source");
+    if (coords_->sourceWidth() != source_->width() ||
+        coords_->sourceHeight() != source_->height())
+        throw Error("synthesized BTF: the coordinate map indexes a " +
+                    std::to_string(coords_->sourceWidth()) + "x" +
+                    std::to_string(coords_->sourceHeight()) + " source but the BTF is " +
+                    std::to_string(source_->width()) + "x" + std::to_string(source_->height()));
+    width_ = coords_->width();
+    height_ = coords_->height();
+    const size_t n = size_t(width_) * height_;
+    sourceX_.resize(n);
+    sourceY_.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        sourceX_[i] = wrapIndex(int(std::lround(coords_->uPlane()[i])), source_->width());
+        sourceY_[i] = wrapIndex(int(std::lround(coords_->vPlane()[i])), source_->height());
+    }
+}
+
+size_t SynthesizedBtf::memoryBytes() const {
+    // The source is shared with (and counted by) the node that produced it.
+    return sizeof(*this) + coords_->memoryBytes() + 2 * sourceX_.size() * sizeof(int32_t);
+}
+
+uint64_t SynthesizedBtf::contentHash() const {
+    return Hasher()
+        .add("SynthesizedBtf")
+        .add(coords_->contentHash())
+        .add(source_->contentHash())
+        .value();
+}
+
+}  // namespace mg

@@ -1,0 +1,43 @@
+#pragma once
+// A synthesized BTF as a view (DESIGN §1): coordinate map + source BTF, no copy of the data.
+// value(x, y, l, v) = source.value(u(x, y), v(x, y), l, v), with (x, y) wrapping on the target
+// torus. The angular sampling is the source's.
+#include <cstdint>
+#include <vector>
+
+#include "graph/btf.h"
+#include "graph/coord_map.h"
+
+namespace mg {
+
+class SynthesizedBtf final : public Btf {
+public:
+    // Throws mg::Error when the map does not index a source of the BTF's size.
+    SynthesizedBtf(CoordMapPtr coords, BtfPtr source);
+
+    int width() const override { return width_; }
+    int height() const override { return height_; }
+    const AngularSampling& lights() const override { return source_->lights(); }
+    const AngularSampling& views() const override { return source_->views(); }
+    glm::vec3 value(int x, int y, int light, int view) const override {
+        const size_t i = size_t(wrapIndex(y, height_)) * width_ + size_t(wrapIndex(x, width_));
+        return source_->value(sourceX_[i], sourceY_[i], light, view);
+    }
+    size_t memoryBytes() const override;
+    uint64_t contentHash() const override;
+
+    const CoordMap& coords() const { return *coords_; }
+    const Btf& source() const { return *source_; }
+
+private:
+    static int wrapIndex(int i, int n) {
+        const int r = i % n;
+        return r < 0 ? r + n : r;
+    }
+    CoordMapPtr coords_;
+    BtfPtr source_;
+    int width_, height_;
+    std::vector<int32_t> sourceX_, sourceY_;  // rounded, wrapped source texels
+};
+
+}  // namespace mg

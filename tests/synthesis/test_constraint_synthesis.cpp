@@ -1,0 +1,431 @@
+// Constraint synthesis: valid coordinates, self-reproduction, guidance against unconstrained
+// synthesis, determinism across thread counts, tiling (wrap seam vs interior), the disk cache
+// (round trip, corrupted files rejected and rebuilt), the node (outputs, cancellation leaves no
+// cache entry) and the synthesized BTF view.
+#include <QTemporaryDir>
+#include <QtTest>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "graph/atomic_file.h"
+#include "graph/evaluator.h"
+#include "graph/parallel.h"
+#include "nodes/btf/acquire.h"
+#include "nodes/io/image_file.h"
+#include "nodes/register_all.h"
+#include "nodes/synthesis/synthesis_pipeline.h"
+#include "nodes/synthesis/synthesized_btf.h"
+
+using namespace mg;
+
+namespace {
+
+const double kPi = 3.14159265358979323846;
+
+// A tileable heightfield with cells of varying size: sums of periodic bumps.
+Image bumpyField(int w, int h, int seed) {
+    Image img = Image::single(w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double u = double(x) / w, v = double(y) / h;
+            double s = 0;
+            for (int i = 0; i < 6; ++i) {
+                const int fx = 2 + (seed * 7 + i * 3) % 5, fy = 2 + (seed * 5 + i * 2) % 4;
+                const double phase = 0.7 * i + seed;
+                s += std::pow(std::abs(std::sin(kPi * (fx * u + 0.3 * i) + phase) *
+                                       std::sin(kPi * (fy * v + 0.2 * i))),
+                              3.0) /
+                     (1 + i);
+            }
+            img.at(x, y) = float(4.0 * s);
+        }
+    return img;
+}
+
+// Height + finite-difference normals (4 channels): the synthesis must not care what they mean.
+Image simpleFeatures(const Image& height) {
+    const int w = height.width(), h = height.height();
+    Image f(w, h, {"height", "normal.x", "normal.y", "normal.z"});
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float dx = 0.5f * (height.atWrapped(x + 1, y) - height.atWrapped(x - 1, y));
+            const float dy = 0.5f * (height.atWrapped(x, y + 1) - height.atWrapped(x, y - 1));
+            const float n = std::sqrt(dx * dx + dy * dy + 1);
+            f.at(x, y, 0) = height.at(x, y);
+            f.at(x, y, 1) = -dx / n;
+            f.at(x, y, 2) = -dy / n;
+            f.at(x, y, 3) = 1 / n;
+        }
+    return f;
+}
+
+ConstraintSynthesisOptions options(SynthesisNeighbourhood mode) {
+    ConstraintSynthesisOptions o;
+    o.precompute.neighbourhood = mode;
+    o.precompute.k = mode == SynthesisNeighbourhood::Compact ? 4 : 8;
+    o.synthesis.correctionPasses = mode == SynthesisNeighbourhood::Compact ? 2 : 1;
+    return o;
+}
+
+double mean(const Image& img) {
+    double s = 0;
+    for (float v : img.pixels()) s += v;
+    return s / double(img.pixelCount());
+}
+
+// Fraction of horizontal neighbour pairs copied from horizontally adjacent source texels.
+bool coherentPair(const CoordMap& c, int x0, int y0, int x1, int y1) {
+    const int du = wrapIndex(int(c.u(x1, y1)) - int(c.u(x0, y0)), c.sourceWidth());
+    const int dv = wrapIndex(int(c.v(x1, y1)) - int(c.v(x0, y0)), c.sourceHeight());
+    return du == wrapIndex(x1 - x0, c.sourceWidth()) && dv == wrapIndex(y1 - y0, c.sourceHeight());
+}
+
+double coherentFraction(const CoordMap& c) {
+    int ok = 0;
+    for (int y = 0; y < c.height(); ++y)
+        for (int x = 0; x < c.width(); ++x) ok += coherentPair(c, x, y, (x + 1) % c.width(), y);
+    return double(ok) / double(c.width() * c.height());
+}
+
+struct Fixture {
+    Image sourceHeight, targetHeight, sourceFeatures, targetFeatures;
+    SynthesisSource source;
+    Image targetAppearance;
+};
+
+Fixture makeFixture(SynthesisNeighbourhood mode, int size = 64) {
+    Fixture f;
+    f.sourceHeight = bumpyField(size, size, 1);
+    f.targetHeight = bumpyField(size, size, 4);
+    f.sourceFeatures = simpleFeatures(f.sourceHeight);
+    f.targetFeatures = simpleFeatures(f.targetHeight);
+    f.source = buildSynthesisSource(f.sourceFeatures, options(mode));
+    f.targetAppearance = projectNeighbourhoods(f.source.appearance, f.targetFeatures);
+    return f;
+}
+
+}  // namespace
+
+class TestConstraintSynthesis : public QObject {
+    Q_OBJECT
+
+    QTemporaryDir cacheDir_;
+
+private slots:
+    void initTestCase() {
+        QVERIFY(cacheDir_.isValid());
+        qputenv("XDG_CACHE_HOME", cacheDir_.path().toUtf8());
+        setThreadCount(2);
+    }
+
+    void coordinatesIndexValidSourceTexels() {
+        for (auto mode : {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5}) {
+            const Fixture f = makeFixture(mode);
+            // A target of another size than the source.
+            Image target = simpleFeatures(bumpyField(48, 40, 3));
+            const Image ta = projectNeighbourhoods(f.source.appearance, target);
+            const SynthesisResult r = synthesize(f.source.precompute, ta, options(mode).synthesis);
+            QCOMPARE(r.coords.width(), 48);
+            QCOMPARE(r.coords.height(), 40);
+            QCOMPARE(r.coords.sourceWidth(), 64);
+            for (int y = 0; y < 40; ++y)
+                for (int x = 0; x < 48; ++x) {
+                    const float u = r.coords.u(x, y), v = r.coords.v(x, y);
+                    QVERIFY(u >= 0 && u < 64 && v >= 0 && v < 64);
+                    QCOMPARE(u, std::floor(u));
+                    QCOMPARE(v, std::floor(v));
+                    // The error image is the appearance distance at the chosen texel.
+                    double s = 0;
+                    for (int d = 0; d < ta.channelCount(); ++d) {
+                        const double t =
+                            ta.at(x, y, d) - f.source.sourceAppearance.at(int(u), int(v), d);
+                        s += t * t;
+                    }
+                    QVERIFY(std::abs(r.guidanceError.at(x, y) - std::sqrt(s)) < 1e-3);
+                }
+        }
+    }
+
+    void selfSynthesisReproducesTheSource() {
+        for (auto mode : {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5}) {
+            const Fixture f = makeFixture(mode);
+            const SynthesisResult r =
+                synthesize(f.source.precompute, f.source.sourceAppearance, options(mode).synthesis);
+            const double spread = std::sqrt(f.source.appearance.eigenvalues[0]);
+            QVERIFY2(mean(r.guidanceError) < 0.02 * spread,
+                     qPrintable(QString("error %1, spread %2").arg(mean(r.guidanceError)).arg(spread)));
+            QVERIFY2(coherentFraction(r.coords) > 0.9,
+                     qPrintable(QString("coherent %1").arg(coherentFraction(r.coords))));
+            const Image h = lookupThroughCoords(f.sourceHeight, r.coords);
+            double rms = 0;
+            for (size_t i = 0; i < h.pixelCount(); ++i)
+                rms += std::pow(h.pixels()[i] - f.sourceHeight.pixels()[i], 2);
+            QVERIFY(std::sqrt(rms / double(h.pixelCount())) < 0.02);
+        }
+    }
+
+    void guidanceBeatsUnconstrainedSynthesis() {
+        for (auto mode : {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5}) {
+            const Fixture f = makeFixture(mode);
+            SynthesisParams guided = options(mode).synthesis, free = guided;
+            free.guidance = 0;
+            const double eGuided =
+                mean(synthesize(f.source.precompute, f.targetAppearance, guided).guidanceError);
+            const double eFree =
+                mean(synthesize(f.source.precompute, f.targetAppearance, free).guidanceError);
+            QVERIFY2(eGuided < 0.5 * eFree,
+                     qPrintable(QString("guided %1, free %2").arg(eGuided).arg(eFree)));
+            // The heightfield follows the target: its correlation with the target is high.
+            const SynthesisResult r = synthesize(f.source.precompute, f.targetAppearance, guided);
+            const Image h = lookupThroughCoords(f.sourceHeight, r.coords);
+            const double mh = mean(h), mt = mean(f.targetHeight);
+            double sht = 0, shh = 0, stt = 0;
+            for (size_t i = 0; i < h.pixelCount(); ++i) {
+                const double a = h.pixels()[i] - mh, b = f.targetHeight.pixels()[i] - mt;
+                sht += a * b;
+                shh += a * a;
+                stt += b * b;
+            }
+            QVERIFY2(sht / std::sqrt(shh * stt) > 0.8,
+                     qPrintable(QString("correlation %1").arg(sht / std::sqrt(shh * stt))));
+        }
+    }
+
+    void deterministicAcrossThreadCounts() {
+        // Compact (2×2 lattice, in place) and 5×5 (3×3 lattice on a 64² torus: staged).
+        for (auto mode : {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5}) {
+            setThreadCount(1);
+            const Fixture a = makeFixture(mode);
+            const SynthesisResult ra =
+                synthesize(a.source.precompute, a.targetAppearance, options(mode).synthesis);
+            setThreadCount(2);
+            const Fixture b = makeFixture(mode);
+            const SynthesisResult rb =
+                synthesize(b.source.precompute, b.targetAppearance, options(mode).synthesis);
+            QVERIFY(a.source.sourceAppearance == b.source.sourceAppearance);
+            QVERIFY(a.source.precompute.levels[1].kCoherence ==
+                    b.source.precompute.levels[1].kCoherence);
+            QVERIFY(ra.coords.uPlane() == rb.coords.uPlane());
+            QVERIFY(ra.coords.vPlane() == rb.coords.vPlane());
+            QVERIFY(ra.guidanceError == rb.guidanceError);
+            // Another seed gives another result.
+            SynthesisParams other = options(mode).synthesis;
+            other.seed = 99;
+            const SynthesisResult rc = synthesize(b.source.precompute, b.targetAppearance, other);
+            QVERIFY(rc.coords.uPlane() != rb.coords.uPlane());
+        }
+    }
+
+    void seamIsNoWorseThanInterior() {
+        // Unconstrained synthesis: only coherence holds the texture together, so a seam that
+        // the algorithm did not treat as interior would show as incoherent pairs there.
+        const Fixture f = makeFixture(SynthesisNeighbourhood::Compact, 64);
+        SynthesisParams p = options(SynthesisNeighbourhood::Compact).synthesis;
+        const Image target = simpleFeatures(bumpyField(128, 128, 2));
+        const Image ta = projectNeighbourhoods(f.source.appearance, target);
+        double seamCoherent = 0, interiorCoherent = 0, seamError = 0, interiorError = 0;
+        int seamCount = 0, interiorCount = 0, runs = 0;
+        for (float guidance : {0.0f, 0.8f})
+            for (uint64_t seed : {1, 2, 3}) {
+                p.guidance = guidance;
+                p.seed = seed;
+                const SynthesisResult r = synthesize(f.source.precompute, ta, p);
+                ++runs;
+                const int W = 128;
+                for (int i = 0; i < W; ++i)
+                    for (int j = 0; j < W; ++j) {
+                        // pairs (j, i) → (j+1, i) and (i, j) → (i, j+1); j = W−1 crosses the seam
+                        const double c = coherentPair(r.coords, j, i, (j + 1) % W, i) +
+                                         coherentPair(r.coords, i, j, i, (j + 1) % W);
+                        const double e = r.guidanceError.at(j, i) + r.guidanceError.at(i, j);
+                        const bool seam = j == W - 1 || j == 0;
+                        (seam ? seamCoherent : interiorCoherent) += c;
+                        (seam ? seamError : interiorError) += e;
+                        (seam ? seamCount : interiorCount) += 2;
+                    }
+            }
+        seamCoherent /= seamCount;
+        interiorCoherent /= interiorCount;
+        seamError /= seamCount;
+        interiorError /= interiorCount;
+        QVERIFY2(seamCoherent > interiorCoherent - 0.06,
+                 qPrintable(QString("seam %1 interior %2").arg(seamCoherent).arg(interiorCoherent)));
+        QVERIFY2(seamError < interiorError * 1.15,
+                 qPrintable(QString("seam %1 interior %2").arg(seamError).arg(interiorError)));
+        QVERIFY(runs == 6 && interiorCoherent > 0.2);
+    }
+
+    void diskCacheRoundTripAndCorruption() {
+        clearSynthesisMemoryCache();
+        const Image height = bumpyField(32, 32, 5);
+        const Image features = simpleFeatures(height);
+        const auto o = options(SynthesisNeighbourhood::Compact);
+        const uint64_t key = 0x1234abcdULL;
+        std::filesystem::remove(synthesisCachePath(key));
+        int builds = 0;
+        auto build = [&] {
+            ++builds;
+            return buildSynthesisSource(features, o);
+        };
+        SynthesisCacheOrigin origin;
+        auto built = cachedSynthesisSource(key, build, &origin);
+        QCOMPARE(int(origin), int(SynthesisCacheOrigin::Built));
+        QVERIFY(std::filesystem::is_regular_file(synthesisCachePath(key)));
+        auto again = cachedSynthesisSource(key, build, &origin);
+        QCOMPARE(int(origin), int(SynthesisCacheOrigin::Memory));
+        QCOMPARE(again.get(), built.get());
+
+        clearSynthesisMemoryCache();
+        auto loaded = cachedSynthesisSource(key, build, &origin);
+        QCOMPARE(int(origin), int(SynthesisCacheOrigin::Disk));
+        QCOMPARE(builds, 1);
+        QCOMPARE(serializeSynthesisSource(*loaded, key), serializeSynthesisSource(*built, key));
+        for (size_t l = 0; l < built->precompute.levels.size(); ++l) {
+            QVERIFY(loaded->precompute.levels[l].appearance == built->precompute.levels[l].appearance);
+            QVERIFY(loaded->precompute.levels[l].guidanceTable ==
+                    built->precompute.levels[l].guidanceTable);
+        }
+        const Image target = projectNeighbourhoods(loaded->appearance, simpleFeatures(bumpyField(32, 32, 6)));
+        QVERIFY(synthesize(loaded->precompute, target, o.synthesis).coords.uPlane() ==
+                synthesize(built->precompute, target, o.synthesis).coords.uPlane());
+
+        // Wrong key, truncation and a flipped payload byte are all rejected.
+        const std::string bytes = readFile(synthesisCachePath(key));
+        QVERIFY(deserializeSynthesisSource(bytes, key).has_value());
+        QVERIFY(!deserializeSynthesisSource(bytes, key + 1).has_value());
+        QVERIFY(!deserializeSynthesisSource(bytes.substr(0, bytes.size() - 5), key).has_value());
+        std::string flipped = bytes;
+        flipped[bytes.size() / 2] ^= 0x40;
+        QVERIFY(!deserializeSynthesisSource(flipped, key).has_value());
+
+        // A corrupted file on disk is rebuilt and replaced by a valid one.
+        writeFileAtomic(synthesisCachePath(key), flipped);
+        clearSynthesisMemoryCache();
+        auto rebuilt = cachedSynthesisSource(key, build, &origin);
+        QCOMPARE(int(origin), int(SynthesisCacheOrigin::Built));
+        QCOMPARE(builds, 2);
+        QVERIFY(deserializeSynthesisSource(readFile(synthesisCachePath(key)), key).has_value());
+        QCOMPARE(serializeSynthesisSource(*rebuilt, key), bytes);
+    }
+
+    void nodeProducesCoordsErrorAndHeight() {
+        clearSynthesisMemoryCache();
+        const NodeRegistry& reg = builtinRegistry();
+        QVERIFY(reg.find("synthesis.constraint"));
+        QVERIFY(reg.find("synthesis.btf_view"));
+        Graph g(reg);
+        const std::string src = g.addNode("density.perlin", "src");
+        const std::string tgt = g.addNode("density.perlin", "tgt");
+        g.setParam(src, "size", 32LL);
+        g.setParam(tgt, "size", 32LL);
+        g.setParam(tgt, "seed", 5LL);
+        const std::string syn = g.addNode("synthesis.constraint", "syn");
+        g.setParam(syn, "azimuths", 8LL);
+        g.connect({src, "density"}, {syn, "source_height"});
+        g.connect({tgt, "density"}, {syn, "target_height"});
+        ValueCache cache;
+        Evaluator ev(g, cache);
+        NodeResult r = ev.evaluate(syn);
+        QVERIFY2(r.ok(), r.error.c_str());
+        auto coords = dataAs<CoordMap>(r.outputs->ports.at("coords"));
+        auto err = dataAs<Image>(r.outputs->ports.at("guidance_error"));
+        auto height = dataAs<Image>(r.outputs->ports.at("height"));
+        QVERIFY(coords && err && height);
+        QCOMPARE(coords->width(), 32);
+        QCOMPARE(coords->sourceWidth(), 32);
+        auto srcHeight = dataAs<Image>(ev.evaluate(PortRef{src, "density"}));
+        QVERIFY(lookupThroughCoords(*srcHeight, *coords) == *height);
+
+        // Only one of the feature inputs connected is refused with a message.
+        g.connect({src, "density"}, {syn, "source_features"});
+        Evaluator ev2(g, cache);
+        NodeResult bad = ev2.evaluate(syn);
+        QVERIFY(!bad.ok());
+        QVERIFY(bad.error.find("target_features") != std::string::npos);
+    }
+
+    void cancellationLeavesNoCacheEntry() {
+        clearSynthesisMemoryCache();
+        const std::filesystem::path dir = synthesisCacheDir();
+        std::filesystem::remove_all(dir);
+        const NodeRegistry& reg = builtinRegistry();
+        Graph g(reg);
+        const std::string src = g.addNode("density.perlin", "src");
+        const std::string tgt = g.addNode("density.perlin", "tgt");
+        g.setParam(src, "size", 64LL);
+        g.setParam(src, "seed", 11LL);
+        g.setParam(tgt, "size", 64LL);
+        const std::string syn = g.addNode("synthesis.constraint", "syn");
+        g.setParam(syn, "azimuths", 8LL);
+        g.connect({src, "density"}, {syn, "source_height"});
+        g.connect({tgt, "density"}, {syn, "target_height"});
+        ValueCache cache;
+        CancelToken cancel;
+        EvalCallbacks callbacks;
+        float lastProgress = 0;
+        callbacks.progress = [&](const std::string& node, float f) {
+            // Cancel in the middle of the source precomputation.
+            if (node == syn && f > 0.2f && f < 0.6f) cancel.cancel();
+            if (node == syn) lastProgress = f;
+        };
+        Evaluator ev(g, cache, cancel, callbacks);
+        bool cancelled = false;
+        try {
+            ev.evaluate(syn);
+        } catch (const Cancelled&) {
+            cancelled = true;
+        }
+        QVERIFY(cancelled);
+        QVERIFY(lastProgress < 0.6f);
+        size_t files = 0;
+        if (std::filesystem::exists(dir))
+            for (auto& e : std::filesystem::directory_iterator(dir)) {
+                (void)e;
+                ++files;
+            }
+        QCOMPARE(files, size_t(0));  // no cache file, no temporary left behind
+
+        // A fresh evaluation completes and leaves exactly one cache file.
+        Evaluator ev2(g, cache);
+        QVERIFY(ev2.evaluate(syn).ok());
+        files = 0;
+        for (auto& e : std::filesystem::directory_iterator(dir)) {
+            QVERIFY(e.path().extension() == ".mgsyn");
+            ++files;
+        }
+        QCOMPARE(files, size_t(1));
+    }
+
+    void synthesizedBtfIsAViewThroughTheCoords() {
+        const Image height = bumpyField(16, 16, 2);
+        AcquireParams ap;
+        auto source = std::make_shared<const BtfData>(
+            acquireBtf(height, nullptr, ap, smallSampling(), smallSampling()));
+        auto coords = std::make_shared<CoordMap>(8, 12, 16, 16);
+        for (int y = 0; y < 12; ++y)
+            for (int x = 0; x < 8; ++x) {
+                coords->u(x, y) = float((x * 5 + y) % 16);
+                coords->v(x, y) = float((y * 3 + 1) % 16);
+            }
+        const SynthesizedBtf view(coords, source);
+        QCOMPARE(view.width(), 8);
+        QCOMPARE(view.height(), 12);
+        QVERIFY(view.lights() == source->lights());
+        for (int y = 0; y < 12; ++y)
+            for (int x = 0; x < 8; ++x)
+                for (int l = 0; l < int(source->lights().directions.size()); l += 3)
+                    for (int v = 0; v < int(source->views().directions.size()); v += 4)
+                        QVERIFY(view.value(x, y, l, v) ==
+                                source->value((x * 5 + y) % 16, (y * 3 + 1) % 16, l, v));
+        // Wrapping on the target torus.
+        QVERIFY(view.value(-1, 12, 0, 0) == view.value(7, 0, 0, 0));
+        // A map for another source size is refused.
+        auto wrong = std::make_shared<CoordMap>(4, 4, 8, 8);
+        QVERIFY_THROWS_EXCEPTION(Error, SynthesizedBtf(wrong, source));
+        QVERIFY(view.memoryBytes() < source->memoryBytes());
+    }
+};
+
+QTEST_APPLESS_MAIN(TestConstraintSynthesis)
+#include "test_constraint_synthesis.moc"
