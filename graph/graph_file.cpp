@@ -107,7 +107,10 @@ std::string extrasOf(const QJsonObject& o, const std::set<QString>& known, const
     for (auto it = o.begin(); it != o.end(); ++it) {
         if (known.count(it.key())) continue;
         extra.insert(it.key(), it.value());
-        if (warnings) warnings->push_back(path + ": unknown field '" + str(it.key()) + "' kept");
+        // "description" (one line for preset browsers) is documented and kept like any extra
+        // field, but is not a surprise worth a warning.
+        if (warnings && it.key() != "description")
+            warnings->push_back(path + ": unknown field '" + str(it.key()) + "' kept");
     }
     if (extra.isEmpty()) return {};
     return QJsonDocument(extra).toJson(QJsonDocument::Compact).toStdString();

@@ -71,6 +71,12 @@ private slots:
         QVERIFY(out.find("\"future\"") != std::string::npos);
         QVERIFY(out.find("\"color\": \"red\"") != std::string::npos);
         QVERIFY(graphFromJson(out, registry, "again") == g);
+        // A top-level description is documented: kept, and no warning.
+        warnings.clear();
+        Graph d = graphFromJson(R"({"format":"mesograph-graph","version":1,"description":"Fine calf","nodes":[]})",
+                                registry, "d.mgraph", &warnings);
+        QVERIFY(warnings.empty());
+        QVERIFY(graphToJson(d).find("\"description\": \"Fine calf\"") != std::string::npos);
     }
 
     void saveIsAtomicAndLoadResolvesRelativeFiles() {
