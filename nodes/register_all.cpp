@@ -11,7 +11,6 @@ void registerBuiltinNodes(NodeRegistry& registry) {
     registerSynthesisNodes(registry);
     registerRenderNodes(registry);
     registerMorphNodes(registry);
-    registerExportNodes(registry);
 }
 
 const NodeRegistry& builtinRegistry() {

@@ -12,7 +12,6 @@ void registerFeatureNodes(NodeRegistry& registry);     // nodes/features
 void registerSynthesisNodes(NodeRegistry& registry);   // nodes/synthesis
 void registerRenderNodes(NodeRegistry& registry);      // nodes/render
 void registerMorphNodes(NodeRegistry& registry);       // nodes/morph
-void registerExportNodes(NodeRegistry& registry);      // nodes/export
 
 void registerBuiltinNodes(NodeRegistry& registry);
 // The registry with every built-in node, built on first use.
