@@ -3,3 +3,5 @@ file(GLOB family_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 target_sources(mesograph_nodes PRIVATE ${family_sources})
 # BTF payloads are stored as half floats (Imath::half, from OpenEXR's Imath).
 target_link_libraries(mesograph_nodes PUBLIC Imath::Imath)
+# btf.reconstruct integrates normals with FFTW (single precision, Frankot–Chellappa).
+target_link_libraries(mesograph_nodes PUBLIC PkgConfig::FFTW3F)

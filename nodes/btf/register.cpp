@@ -2,6 +2,7 @@
 // from a heightfield). The algorithms live in btf_file.h and acquire.h.
 #include "nodes/btf/acquire.h"
 #include "nodes/btf/btf_file.h"
+#include "nodes/btf/reconstruct.h"
 #include "nodes/register_all.h"
 
 namespace mg {
@@ -92,11 +93,64 @@ NodeDef acquireNode() {
     return d;
 }
 
+NodeDef reconstructNode() {
+    NodeDef d;
+    d.type = "btf.reconstruct";
+    d.label = "Meso-structure Reconstruction";
+    d.category = "BTF";
+    d.description =
+        "Photometric stereo over the lights at the view closest to frontal (least squares on "
+        "the luminance, rejecting shadowed and specular samples), then Frankot–Chellappa "
+        "integration of the normals on the periodic domain: heightfield, normals, albedo.";
+    d.inputs = {{"btf", PortType::Btf, false, "the BTF to reconstruct"}};
+    d.outputs = {{"height", PortType::Image, false, "heightfield in texels, mean zero"},
+                 {"normals", PortType::Image, false, "unit normals (normal.x, .y, .z)"},
+                 {"albedo", PortType::Image, false, "Lambertian albedo (R, G, B)"}};
+    d.params = {
+        ParamSpec::floatParam("rejectLow", 0.2, 0.0, 0.89).withHint(UiHint::Slider)
+            .withLabel("Reject shadows")
+            .describe("fraction of each texel's lowest values discarded before the first fit"),
+        ParamSpec::floatParam("rejectHigh", 0.1, 0.0, 0.89).withHint(UiHint::Slider)
+            .withLabel("Reject highlights")
+            .describe("fraction of each texel's highest values discarded before the first fit"),
+        ParamSpec::floatParam("rejectDark", 0.03, 0.0, 0.99).withLabel("Shadow threshold")
+            .describe("values below this fraction of the texel's brightest kept value count as "
+                      "shadowed and are discarded (unless fewer than 3 lights would remain)"),
+        ParamSpec::intParam("refineIterations", 2, 0, 20).withLabel("Refinement passes")
+            .describe("re-selections of the lights from the current normal (drops attached and "
+                      "cast shadows and highlights: values outside 0.5–1.5× the prediction)"),
+        ParamSpec::floatParam("heightScale", 1.0, -1000.0, 1000.0).soft(0.0, 4.0)
+            .withLabel("Height scale").describe("multiplies the integrated height (texels)"),
+        ParamSpec::enumParam("normalisation", {"none", "unit_range"}, "none")
+            .withLabel("Normalisation")
+            .describe("none: texels × height scale, mean zero; unit_range: mapped to [0, 1]"),
+    };
+    d.compute = [](ComputeContext& ctx) {
+        auto btf = ctx.require<Btf>("btf");
+        ReconstructParams p;
+        p.rejectLow = float(ctx.getFloat("rejectLow"));
+        p.rejectHigh = float(ctx.getFloat("rejectHigh"));
+        p.rejectDark = float(ctx.getFloat("rejectDark"));
+        p.refineIterations = int(ctx.getInt("refineIterations"));
+        p.heightScale = float(ctx.getFloat("heightScale"));
+        p.normalisation = ctx.getString("normalisation") == "unit_range"
+                              ? HeightNormalisation::UnitRange
+                              : HeightNormalisation::None;
+        MesostructureReconstruction r = reconstructMesostructure(
+            *btf, p, &ctx.cancelToken(), [&ctx](float f) { ctx.progress(f); });
+        ctx.setOutput("height", std::make_shared<const Image>(std::move(r.height)));
+        ctx.setOutput("normals", std::make_shared<const Image>(std::move(r.normals)));
+        ctx.setOutput("albedo", std::make_shared<const Image>(std::move(r.albedo)));
+    };
+    return d;
+}
+
 }  // namespace
 
 void registerBtfNodes(NodeRegistry& registry) {
     registry.add(sourceNode());
     registry.add(acquireNode());
+    registry.add(reconstructNode());
 }
 
 }  // namespace mg

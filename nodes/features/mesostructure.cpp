@@ -4,6 +4,7 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
+#include <memory>
 #include <mutex>
 #include <numbers>
 
@@ -71,77 +72,136 @@ const PolarTable& polarTable() {
     return table;
 }
 
-// Horizon slopes for a direction that advances one column per step (dx = ±1) and `dy` rows,
-// |dy| <= 1, on a w × h torus of heights `hf`; writes slope[y * w + x].
-void sweepColumns(const std::vector<float>& hf, int w, int h, int dx, double dy,
-                  float* slope, const CancelToken* cancel) {
-    const double stepLength = std::sqrt(1.0 + dy * dy);
-    const int length = 2 * w;  // one period ahead of every texel of the first period
-    std::vector<float> lines(size_t(h) * w);  // [line y0][step i], i < w
-    // Lines differ only by their integer start row, so the column, the row offset and the
-    // interpolation weight of step i are shared by all of them.
-    std::vector<int> column(length), rowOffset(length);
-    std::vector<float> rowFrac(length);
-    for (int i = 0; i < length; ++i) {
-        double o = i * dy, fo = std::floor(o);
-        column[i] = wrapIndex(i * dx, w);
-        rowOffset[i] = wrapIndex(int(fo), h);
-        rowFrac[i] = float(o - fo);
+// Horizon slopes of one line direction and its opposite, on a w × h torus of heights `hf`.
+// The forward direction advances one column (+1) and `dy` rows per step, |dy| <= 1; the
+// backward direction is its opposite (−1, −dy), which walks the same lines the other way, so
+// one gather of the line heights serves both. `fwd` / `bwd` (either may be null) receive
+// slope[y * w + x] (every texel is written).
+//
+// Line y0 samples step j ∈ [0, 3w) at column j − w and row y0 + (j − w)·dy (bilinear between
+// rows); texels are the steps [w, 2w). Forward horizons come from the upper convex hull of the
+// steps ahead (a stack swept from the far end, Timonen & Westerholm 2010), backward horizons
+// from the hull of the steps behind (swept from the start): each step is pushed and popped at
+// most once per sweep, O(1) amortised per texel and direction.
+struct SweepScratch {
+    std::vector<float> heights, fwdLine, bwdLine, fwdFirst, bwdFirst;
+    std::vector<int> stack, rowOffset, column, texelRow;
+    std::vector<float> rowFrac, texelFrac;
+};
+
+void sweepLinePair(const float* hf, int w, int h, double dy, float* fwd, float* bwd,
+                   bool transposedOutput, SweepScratch& sc) {
+    // Texel (x, Y) of the swept grid is output element Y·rowStride + x·columnStride: a swept
+    // transposed grid writes straight into the untransposed output.
+    const size_t rowStride = transposedOutput ? 1 : size_t(w);
+    const size_t columnStride = transposedOutput ? size_t(h) : 1;
+    const float stepLength = float(std::sqrt(1.0 + dy * dy));
+    const int length = 3 * w;
+    sc.heights.resize(length);
+    sc.stack.resize(length);
+    sc.rowOffset.resize(length);
+    sc.column.resize(length);
+    sc.rowFrac.resize(length);
+    sc.fwdLine.resize(w);
+    sc.bwdLine.resize(w);
+    sc.fwdFirst.resize(w);
+    sc.bwdFirst.resize(w);
+    sc.texelRow.resize(w);
+    sc.texelFrac.resize(w);
+    // Lines differ only by their integer start row: the column, row offset and interpolation
+    // weight of step j are shared by all of them.
+    for (int j = 0; j < length; ++j) {
+        double o = (j - w) * dy, fo = std::floor(o);
+        sc.column[j] = wrapIndex(j - w, w);
+        sc.rowOffset[j] = wrapIndex(int(fo), h);
+        sc.rowFrac[j] = float(o - fo);
     }
-    parallelFor(0, h, 16, [&](int64_t a, int64_t b) {
-        std::vector<float> heights(length);
-        std::vector<int> stack(length);
-        for (int64_t y0 = a; y0 < b; ++y0) {
-            for (int i = 0; i < length; ++i) {
-                int r0 = int(y0) + rowOffset[i];
-                if (r0 >= h) r0 -= h;
-                int r1 = r0 + 1 == h ? 0 : r0 + 1;
-                float h0 = hf[size_t(r0) * w + column[i]], h1 = hf[size_t(r1) * w + column[i]];
-                heights[i] = h0 + rowFrac[i] * (h1 - h0);
-            }
-            int top = 0;  // stack[0..top) holds the upper hull of the points ahead
-            float* out = lines.data() + size_t(y0) * w;
-            for (int i = length - 1; i >= 0; --i) {
-                const float hi = heights[i];
-                // Pop hull points that lie under the line from i to the next one: they are no
-                // horizon for i nor for any point behind it.
+    // Texel x of line y0 lies at row y0 + floor(x·dy) + f: it feeds the texels (x, Y) and
+    // (x, Y + 1) around it with weights 1 − f and f.
+    for (int x = 0; x < w; ++x) {
+        sc.texelRow[x] = sc.rowOffset[w + x];
+        sc.texelFrac[x] = sc.rowFrac[w + x];
+    }
+    float* heights = sc.heights.data();
+    int* stack = sc.stack.data();
+    for (int y0 = 0; y0 < h; ++y0) {
+        for (int j = 0; j < length; ++j) {
+            int r0 = y0 + sc.rowOffset[j];
+            if (r0 >= h) r0 -= h;
+            const int r1 = r0 + 1 == h ? 0 : r0 + 1;
+            const float h0 = hf[size_t(r0) * w + sc.column[j]];
+            const float h1 = hf[size_t(r1) * w + sc.column[j]];
+            heights[j] = h0 + sc.rowFrac[j] * (h1 - h0);
+        }
+        if (fwd) {
+            int top = 0;  // stack[0..top) holds the upper hull of the steps ahead
+            for (int j = length - 1; j >= w; --j) {
+                const float hj = heights[j];
+                // Pop hull points under the line from j to the next one: they are no horizon
+                // for j nor for any step behind it.
                 while (top >= 2) {
-                    int p = stack[top - 1], q = stack[top - 2];
-                    if ((heights[p] - hi) * float(q - i) <= (heights[q] - hi) * float(p - i)) --top;
+                    const int p = stack[top - 1], q = stack[top - 2];
+                    if ((heights[p] - hj) * float(q - j) <= (heights[q] - hj) * float(p - j)) --top;
                     else break;
                 }
-                if (i < w) {
+                if (j < 2 * w) {
                     float s = 0.0f;
                     if (top >= 1) {
-                        int p = stack[top - 1];
-                        s = (heights[p] - hi) / (float(p - i) * float(stepLength));
+                        const int p = stack[top - 1];
+                        s = (heights[p] - hj) / (float(p - j) * stepLength);
                     }
-                    out[i] = std::max(s, 0.0f);
+                    sc.fwdLine[j - w] = std::max(s, 0.0f);
                 }
-                stack[top++] = i;
+                stack[top++] = j;
             }
         }
-    }, cancel);
-    // Texel (x, Y): the line samples at column x lie at rows y0 + floor(o) + f, o = i·dy with
-    // i = the step that reaches column x; interpolate between the two lines around Y.
-    // Row-major over the output so both buffers are read almost sequentially.
-    std::vector<int> stepOf(w), offset(w);
-    std::vector<float> frac(w);
-    for (int x = 0; x < w; ++x) {
-        int i = dx > 0 ? x : wrapIndex(-x, w);
-        double o = i * dy, fo = std::floor(o);
-        stepOf[x] = i, offset[x] = int(fo), frac[x] = float(o - fo);
+        if (bwd) {
+            int top = 0;  // the upper hull of the steps behind
+            for (int j = 0; j < 2 * w; ++j) {
+                const float hj = heights[j];
+                while (top >= 2) {
+                    const int p = stack[top - 1], q = stack[top - 2];
+                    if ((heights[p] - hj) * float(j - q) <= (heights[q] - hj) * float(j - p)) --top;
+                    else break;
+                }
+                if (j >= w) {
+                    float s = 0.0f;
+                    if (top >= 1) {
+                        const int p = stack[top - 1];
+                        s = (heights[p] - hj) / (float(j - p) * stepLength);
+                    }
+                    sc.bwdLine[j - w] = std::max(s, 0.0f);
+                }
+                stack[top++] = j;
+            }
+        }
+        // Scatter the line into the grid: texel (x, Y) receives (1 − f)·v from this line and
+        // f·v from the previous one, which already assigned it, so nothing needs zeroing.
+        // Line 0's first terms belong to texels the last line assigns: held back until then.
+        for (int x = 0; x < w; ++x) {
+            int Y = y0 + sc.texelRow[x];
+            if (Y >= h) Y -= h;
+            const int Y1 = Y + 1 == h ? 0 : Y + 1;
+            const float f = sc.texelFrac[x];
+            if (fwd) {
+                const float first = (1 - f) * sc.fwdLine[x];
+                if (y0 == 0) sc.fwdFirst[x] = first;
+                else fwd[Y * rowStride + x * columnStride] += first;
+                fwd[Y1 * rowStride + x * columnStride] = f * sc.fwdLine[x];
+            }
+            if (bwd) {
+                const float first = (1 - f) * sc.bwdLine[x];
+                if (y0 == 0) sc.bwdFirst[x] = first;
+                else bwd[Y * rowStride + x * columnStride] += first;
+                bwd[Y1 * rowStride + x * columnStride] = f * sc.bwdLine[x];
+            }
+        }
     }
-    parallelForRows(h, [&](int y0, int y1) {
-        for (int Y = y0; Y < y1; ++Y) {
-            float* row = slope + size_t(Y) * w;
-            for (int x = 0; x < w; ++x) {
-                int la = wrapIndex(Y - offset[x], h), lb = la == 0 ? h - 1 : la - 1;
-                float f = frac[x];
-                row[x] = (1 - f) * lines[size_t(la) * w + stepOf[x]] + f * lines[size_t(lb) * w + stepOf[x]];
-            }
-        }
-    }, cancel, 16);
+    for (int x = 0; x < w; ++x) {
+        const size_t i = sc.texelRow[x] * rowStride + x * columnStride;  // line 0's row at x
+        if (fwd) fwd[i] += sc.fwdFirst[x];
+        if (bwd) bwd[i] += sc.bwdFirst[x];
+    }
 }
 
 // Blocked transpose of a w × h grid (result is h × w).
@@ -197,29 +257,76 @@ std::vector<std::string> mesostructureChannelNames() {
     return names;
 }
 
+namespace {
+
+// One unit of sweep work: an azimuth (forward) and optionally its opposite (backward) that
+// share line geometry; `transposed` sweeps the transposed grid (directions nearer to ±y).
+struct SweepTask {
+    int forward = -1, backward = -1;
+    bool transposed = false;
+    double dy = 0.0;
+};
+
+std::vector<SweepTask> sweepTasks(int n) {
+    std::vector<SweepTask> tasks;
+    auto classify = [n](int k, SweepTask& t) {  // returns whether k is a forward direction
+        const double phi = 2 * kPi * k / n, c = std::cos(phi), s = std::sin(phi);
+        t.transposed = std::abs(c) < std::abs(s);
+        const double major = t.transposed ? s : c, minor = t.transposed ? c : s;
+        t.dy = minor / major;  // (±1, ±dy) per step; the backward walk negates both
+        return major > 0;
+    };
+    if (n % 2 == 0) {
+        // k and k + n/2 are exact opposites; classify once from k so they always pair.
+        for (int k = 0; k < n / 2; ++k) {
+            SweepTask t;
+            const bool kForward = classify(k, t);
+            t.forward = kForward ? k : k + n / 2;
+            t.backward = kForward ? k + n / 2 : k;
+            tasks.push_back(t);
+        }
+    } else {
+        for (int k = 0; k < n; ++k) {
+            SweepTask t;
+            (classify(k, t) ? t.forward : t.backward) = k;
+            tasks.push_back(t);
+        }
+    }
+    return tasks;
+}
+
+// Fills slopes[k * w * h + y * w + x] for every azimuth; tasks run in parallel, each writes
+// only its own azimuths' slabs, so the result is the same for any thread count.
+void horizonSlopesInto(const std::vector<float>& hf, int w, int h, int n, float* slopes,
+                       const CancelToken* cancel) {
+    const size_t plane = size_t(w) * h;
+    const std::vector<SweepTask> tasks = sweepTasks(n);
+    std::vector<float> hfT;  // transposed copy for directions that advance one row per step
+    if (std::any_of(tasks.begin(), tasks.end(), [](const SweepTask& t) { return t.transposed; })) {
+        hfT.resize(plane);
+        transposeInto(hf.data(), w, h, hfT.data());
+    }
+    parallelFor(0, int64_t(tasks.size()), 1, [&](int64_t a, int64_t b) {
+        SweepScratch scratch;
+        for (int64_t i = a; i < b; ++i) {
+            const SweepTask& t = tasks[size_t(i)];
+            float* fwd = t.forward >= 0 ? slopes + size_t(t.forward) * plane : nullptr;
+            float* bwd = t.backward >= 0 ? slopes + size_t(t.backward) * plane : nullptr;
+            if (t.transposed) sweepLinePair(hfT.data(), h, w, t.dy, fwd, bwd, true, scratch);
+            else sweepLinePair(hf.data(), w, h, t.dy, fwd, bwd, false, scratch);
+        }
+    }, cancel);
+}
+
+}  // namespace
+
 std::vector<float> computeHorizonSlopes(const Image& height, const MesostructureParams& p,
                                         const CancelToken* cancel) {
     validate(height, p);
     const int w = height.width(), h = height.height();
     const std::vector<float> hf = scaledHeights(height, p.scale);
-    std::vector<float> hfT;  // transposed copy for directions that advance one row per step
-    std::vector<float> slopes(size_t(p.azimuths) * w * h), tmp;
-    for (int k = 0; k < p.azimuths; ++k) {
-        double phi = 2 * kPi * k / p.azimuths;
-        double c = std::cos(phi), s = std::sin(phi);
-        float* out = slopes.data() + size_t(k) * w * h;
-        if (std::abs(c) >= std::abs(s)) {
-            sweepColumns(hf, w, h, c > 0 ? 1 : -1, s / std::abs(c), out, cancel);
-        } else {
-            if (hfT.empty()) {
-                hfT.resize(hf.size());
-                transposeInto(hf.data(), w, h, hfT.data());
-            }
-            tmp.resize(size_t(w) * h);
-            sweepColumns(hfT, h, w, s > 0 ? 1 : -1, c / std::abs(s), tmp.data(), cancel);
-            transposeInto(tmp.data(), h, w, out);
-        }
-    }
+    std::vector<float> slopes(size_t(p.azimuths) * w * h);
+    horizonSlopesInto(hf, w, h, p.azimuths, slopes.data(), cancel);
     return slopes;
 }
 
@@ -242,7 +349,11 @@ Image computeMesostructureFeatures(const Image& height, const MesostructureParam
     }, cancel);
     if (progress) progress(0.05f);
 
-    const std::vector<float> slopes = computeHorizonSlopes(height, p, cancel);
+    // Uninitialised: the sweeps write every slope, and zeroing N planes costs as much as a
+    // third of the sweeps on a VM with expensive fresh pages.
+    const size_t plane = size_t(w) * h;
+    std::unique_ptr<float[]> slopes(new float[size_t(n) * plane]);
+    horizonSlopesInto(hf, w, h, n, slopes.get(), cancel);
     if (progress) progress(0.6f);
 
     // Azimuth integrals of sector k (width Δ = 2π/N around φ_k) for m = -4..4 (index m + 4).
@@ -271,30 +382,61 @@ Image computeMesostructureFeatures(const Image& height, const MesostructureParam
             if (pairM[q] > 0) weightSin[k][q] = azimuthWeights[k][4 - pairM[q]];
         }
     }
-    const auto& table = polarTable().values;
-    // Per row: sectors outer, texels inner, so each sector's slopes stream sequentially and
-    // the row's accumulators stay in cache.
+    const float* table = polarTable().values.front().data();  // kTableSize × 16, contiguous
+    // Opposite sectors k and k + N/2 (N even) have the same azimuth weights up to (−1)^m, so
+    // they are projected together: c += w_k · (T(s_k) ± T(s_{k+N/2})), half the multiply-adds.
+    const bool paired = n % 2 == 0;
+    const int groups = paired ? n / 2 : n;
+    alignas(64) float pairSign[16];
+    for (int q = 0; q < 16; ++q) pairSign[q] = q < kPolarPairs && pairM[q] % 2 ? -1.0f : 1.0f;
+    // Per row: sector groups outer, texels inner, so each sector's slopes stream sequentially
+    // and the row's accumulators stay in cache.
     parallelForRows(h, [&](int y0, int y1) {
         std::vector<float> acc(size_t(w) * 32);
+        std::vector<int> indexA(w), indexB(w);
+        std::vector<float> fracA(w), fracB(w);
+        // Table position of sin(horizon elevation) = slope / √(1 + slope²); vectorises.
+        auto tableCoordinates = [&](const float* slope, int* index, float* frac) {
+            for (int x = 0; x < w; ++x) {
+                const float u = slope[x] / std::sqrt(1.0f + slope[x] * slope[x]) * (kTableSize - 1);
+                const int i = std::min(int(u), kTableSize - 2);
+                index[x] = i;
+                frac[x] = u - float(i);
+            }
+        };
         for (int y = y0; y < y1; ++y) {
             std::fill(acc.begin(), acc.end(), 0.0f);
-            for (int k = 0; k < n; ++k) {
-                const float* srow = slopes.data() + size_t(k) * w * h + size_t(y) * w;
+            for (int k = 0; k < groups; ++k) {
+                tableCoordinates(slopes.get() + size_t(k) * plane + size_t(y) * w,
+                                 indexA.data(), fracA.data());
                 const float* wc = weightCos[k].data();
                 const float* ws = weightSin[k].data();
-                for (int x = 0; x < w; ++x) {
-                    float slope = srow[x];
-                    float s = slope / std::sqrt(1.0f + slope * slope);  // sin(horizon elevation)
-                    float u = s * (kTableSize - 1);
-                    int i = std::min(int(u), kTableSize - 2);
-                    float f = u - float(i);
-                    const float* t0 = table[i].data();
-                    const float* t1 = table[i + 1].data();
-                    float* c = acc.data() + size_t(x) * 32;
-                    for (int q = 0; q < 16; ++q) {
-                        float T = t0[q] + f * (t1[q] - t0[q]);
-                        c[q] += wc[q] * T;
-                        c[16 + q] += ws[q] * T;
+                if (paired) {
+                    tableCoordinates(slopes.get() + size_t(k + n / 2) * plane + size_t(y) * w,
+                                     indexB.data(), fracB.data());
+                    for (int x = 0; x < w; ++x) {
+                        const float* a0 = table + size_t(indexA[x]) * 16;
+                        const float* b0 = table + size_t(indexB[x]) * 16;
+                        const float fa = fracA[x], fb = fracB[x];
+                        float* c = acc.data() + size_t(x) * 32;
+                        for (int q = 0; q < 16; ++q) {
+                            const float ta = a0[q] + fa * (a0[16 + q] - a0[q]);
+                            const float tb = b0[q] + fb * (b0[16 + q] - b0[q]);
+                            const float t = ta + pairSign[q] * tb;
+                            c[q] += wc[q] * t;
+                            c[16 + q] += ws[q] * t;
+                        }
+                    }
+                } else {
+                    for (int x = 0; x < w; ++x) {
+                        const float* a0 = table + size_t(indexA[x]) * 16;
+                        const float fa = fracA[x];
+                        float* c = acc.data() + size_t(x) * 32;
+                        for (int q = 0; q < 16; ++q) {
+                            const float t = a0[q] + fa * (a0[16 + q] - a0[q]);
+                            c[q] += wc[q] * t;
+                            c[16 + q] += ws[q] * t;
+                        }
                     }
                 }
             }

@@ -1,10 +1,13 @@
-// BTF benchmarks: synthetic acquisition (issue 4), angular interpolation, feature extraction.
+// BTF benchmarks: synthetic acquisition (issue 4), meso-structure reconstruction, feature
+// extraction. Multi-threaded benchmarks measure process CPU time (all threads) next to wall
+// time: the build machine is shared, so CPU time is the steadier number.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <glm/geometric.hpp>
 
 #include "nodes/btf/acquire.h"
+#include "nodes/btf/reconstruct.h"
 #include "nodes/features/mesostructure.h"
 
 namespace {
@@ -50,7 +53,23 @@ void features(benchmark::State& state, int azimuths) {
 }
 void features_512_az32(benchmark::State& s) { features(s, 32); }
 void features_512_az64(benchmark::State& s) { features(s, 64); }
-BENCHMARK(features_512_az32)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK(features_512_az64)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(features_512_az32)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(features_512_az64)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+
+// Photometric stereo + Frankot–Chellappa of a 256² BTF with 81 lights at the frontal view
+// (the acquisition, outside the timed loop, renders only that view).
+void btf_reconstruct_256_bonn81(benchmark::State& state) {
+    mg::Image h = benchHeightfield(256);
+    mg::AcquireParams p;
+    p.depth = 8.0f;
+    mg::BtfData btf = mg::acquireBtf(h, nullptr, p, mg::bonn81Sampling(),
+                                     mg::AngularSampling{{glm::vec3(0, 0, 1)}});
+    for (auto _ : state) {
+        mg::MesostructureReconstruction r = mg::reconstructMesostructure(btf, {});
+        benchmark::DoNotOptimize(r.height.pixels().data());
+    }
+    state.SetItemsProcessed(state.iterations() * 256 * 256);  // texels
+}
+BENCHMARK(btf_reconstruct_256_bonn81)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
