@@ -281,6 +281,7 @@ private slots:
         decodeSrgbInPlace(decoded);
         QVERIFY(std::abs(decoded.at(1, 0) - 0.5f) < 1e-4f);
         g.setParam("preview", "filename", std::string("preview.exr"));
+        g.setParam("preview", "depth", std::string("auto"));
         const std::string e = errorOf([&] { writeOutputNodes(eval, g, out, "g"); });
         QVERIFY2(e.find("EXR files hold linear values") != std::string::npos, e.c_str());
     }

@@ -27,8 +27,9 @@ private slots:
     }
 
     void slopesFacingTheLightAreBrighter() {
-        // One period of a sine along u: the flank facing the light (azimuth 180°, i.e. from -u)
-        // is lit more than the one facing away; values match the central-difference normal.
+        // One period of a sine along u, light from -u (azimuth 180°): the rising flank at x = 0
+        // (normal tilted towards -u) faces the light and is lit more than the falling flank;
+        // values match the central-difference normal.
         const int n = 32;
         Image h = Image::single(n, 4);
         for (int y = 0; y < 4; ++y)
@@ -41,7 +42,7 @@ private slots:
         s.depth = 3.0f;
         Image out = shadeHeight(h, s);
         const int rising = 0, falling = n / 2;  // slope +, slope -
-        QVERIFY(out.at(falling, 1) > out.at(rising, 1));
+        QVERIFY(out.at(rising, 1) > out.at(falling, 1));
         const float dx = 0.5f * s.depth * (h.at(1, 1) - h.at(n - 1, 1));
         const glm::vec3 normal = glm::normalize(glm::vec3(-dx, 0.0f, 1.0f));
         const glm::vec3 light(-std::cos(glm::radians(45.0f)), 0.0f, std::sin(glm::radians(45.0f)));
