@@ -5,7 +5,8 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config git
-  qt6-base-dev libqt6opengl6-dev libgl-dev libegl-dev libgl1-mesa-dri
+  qt6-base-dev qt6-qpa-plugins libqt6opengl6-dev libgl-dev libegl-dev libgl1-mesa-dri
+  libxkbcommon-x11-0 fonts-dejavu-core
   libglm-dev libopenexr-dev libimath-dev libeigen3-dev libosd-dev libopencolorio-dev
   libfftw3-dev libpng-dev libjpeg-dev libbenchmark-dev
   xvfb xauth
