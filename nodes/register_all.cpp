@@ -11,6 +11,7 @@ void registerBuiltinNodes(NodeRegistry& registry) {
     registerSynthesisNodes(registry);
     registerRenderNodes(registry);
     registerMorphNodes(registry);
+    registerDatabaseNodes(registry);
 }
 
 const NodeRegistry& builtinRegistry() {

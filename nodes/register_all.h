@@ -12,6 +12,7 @@ void registerFeatureNodes(NodeRegistry& registry);     // nodes/features
 void registerSynthesisNodes(NodeRegistry& registry);   // nodes/synthesis
 void registerRenderNodes(NodeRegistry& registry);      // nodes/render
 void registerMorphNodes(NodeRegistry& registry);       // nodes/morph
+void registerDatabaseNodes(NodeRegistry& registry);    // nodes/database
 
 void registerBuiltinNodes(NodeRegistry& registry);
 // The registry with every built-in node, built on first use.

@@ -20,6 +20,7 @@ extern const Command kEvalCommand;   // cmd_eval.cpp
 extern const Command kInfoCommand;   // cmd_info.cpp
 extern const Command kNodesCommand;  // cmd_nodes.cpp
 extern const Command kBtfCommand;    // cmd_btf.cpp
+extern const Command kDbCommand;     // cmd_db.cpp
 
 namespace {
 
@@ -28,6 +29,7 @@ const Command* const kCommands[] = {
     &kInfoCommand,
     &kNodesCommand,
     &kBtfCommand,
+    &kDbCommand,
 };
 
 const Command* findCommand(const std::string& name) {
