@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "graph/atomic_file.h"
+#include "graph/mapped_file.h"
 #include "graph/error.h"
 #include "graph/hash.h"
 #include "nodes/btf/btf_data.h"
@@ -50,44 +51,9 @@ size_t payloadOffsetFor(uint32_t lights, uint32_t views) {
     return (end + kPayloadAlignment - 1) / kPayloadAlignment * kPayloadAlignment;
 }
 
-// A read-only memory mapping, unmapped on destruction.
-class Mapping {
-public:
-    explicit Mapping(const std::filesystem::path& path) {
-        int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-        if (fd < 0) throw Error("cannot open BTF file '" + path.string() + "': " + std::strerror(errno));
-        struct stat st {};
-        if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-            ::close(fd);
-            throw Error("'" + path.string() + "' is not a regular file");
-        }
-        size_ = size_t(st.st_size);
-        if (size_ > 0) {
-            void* p = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd, 0);
-            if (p == MAP_FAILED) {
-                ::close(fd);
-                throw Error("cannot map BTF file '" + path.string() + "': " + std::strerror(errno));
-            }
-            data_ = static_cast<const unsigned char*>(p);
-        }
-        ::close(fd);
-    }
-    ~Mapping() {
-        if (data_) ::munmap(const_cast<unsigned char*>(data_), size_);
-    }
-    Mapping(const Mapping&) = delete;
-    Mapping& operator=(const Mapping&) = delete;
-    const unsigned char* data() const { return data_; }
-    size_t size() const { return size_; }
-
-private:
-    const unsigned char* data_ = nullptr;
-    size_t size_ = 0;
-};
-
 class MappedBtf final : public Btf {
 public:
-    MappedBtf(std::unique_ptr<Mapping> map, const Header& h, AngularSampling lights,
+    MappedBtf(std::unique_ptr<MappedFile> map, const Header& h, AngularSampling lights,
               AngularSampling views)
         : map_(std::move(map)), header_(h), lights_(std::move(lights)), views_(std::move(views)),
           values_(reinterpret_cast<const half*>(map_->data() + h.payloadOffset)),
@@ -116,7 +82,7 @@ public:
     }
 
 private:
-    std::unique_ptr<Mapping> map_;
+    std::unique_ptr<MappedFile> map_;
     Header header_;
     AngularSampling lights_, views_;
     const half* values_;
@@ -174,7 +140,7 @@ void writeMgbtf(const std::filesystem::path& path, const Btf& btf) {
 }
 
 std::shared_ptr<const Btf> openMgbtf(const std::filesystem::path& path) {
-    auto map = std::make_unique<Mapping>(path);
+    auto map = std::make_unique<MappedFile>(path, "BTF file");
     const std::string file = "BTF file '" + path.string() + "'";
     const unsigned char* bytes = map->data();
     const size_t size = map->size();

@@ -14,6 +14,7 @@
 #include <cstring>
 
 #include "graph/atomic_file.h"
+#include "graph/mapped_file.h"
 #include "graph/error.h"
 #include "graph/hash.h"
 
@@ -35,43 +36,6 @@ T get(const unsigned char* data, size_t offset) {
 }
 
 }  // namespace
-
-// A read-only memory mapping of a whole file, unmapped on destruction.
-class MappedFile {
-public:
-    explicit MappedFile(const std::filesystem::path& path) {
-        int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-        if (fd < 0)
-            throw Error("cannot open BTF database '" + path.string() + "': " + std::strerror(errno));
-        struct stat st {};
-        if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-            ::close(fd);
-            throw Error("'" + path.string() + "' is not a regular file");
-        }
-        size_ = size_t(st.st_size);
-        if (size_ > 0) {
-            void* p = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd, 0);
-            if (p == MAP_FAILED) {
-                ::close(fd);
-                throw Error("cannot map BTF database '" + path.string() + "': " +
-                            std::strerror(errno));
-            }
-            data_ = static_cast<const unsigned char*>(p);
-        }
-        ::close(fd);
-    }
-    ~MappedFile() {
-        if (data_) ::munmap(const_cast<unsigned char*>(data_), size_);
-    }
-    MappedFile(const MappedFile&) = delete;
-    MappedFile& operator=(const MappedFile&) = delete;
-    const unsigned char* data() const { return data_; }
-    size_t size() const { return size_; }
-
-private:
-    const unsigned char* data_ = nullptr;
-    size_t size_ = 0;
-};
 
 BtfDatabase::BtfDatabase(Tables tables) : t_(std::move(tables)) {
     const size_t m = t_.materials.size();
@@ -317,7 +281,7 @@ void BtfDatabase::write(const std::filesystem::path& path) const {
 // ---- reading ----------------------------------------------------------------------------------
 
 std::shared_ptr<const BtfDatabase> BtfDatabase::open(const std::filesystem::path& path) {
-    auto map = std::make_shared<const MappedFile>(path);
+    auto map = std::make_shared<const MappedFile>(path, "BTF database");
     const std::string file = "BTF database '" + path.string() + "'";
     const unsigned char* d = map->data();
     const uint64_t size = map->size();
