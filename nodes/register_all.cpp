@@ -12,6 +12,7 @@ void registerBuiltinNodes(NodeRegistry& registry) {
     registerRenderNodes(registry);
     registerMorphNodes(registry);
     registerDatabaseNodes(registry);
+    registerExportNodes(registry);
 }
 
 const NodeRegistry& builtinRegistry() {

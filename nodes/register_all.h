@@ -13,6 +13,7 @@ void registerSynthesisNodes(NodeRegistry& registry);   // nodes/synthesis
 void registerRenderNodes(NodeRegistry& registry);      // nodes/render
 void registerMorphNodes(NodeRegistry& registry);       // nodes/morph
 void registerDatabaseNodes(NodeRegistry& registry);    // nodes/database
+void registerExportNodes(NodeRegistry& registry);      // nodes/export
 
 void registerBuiltinNodes(NodeRegistry& registry);
 // The registry with every built-in node, built on first use.

@@ -6,6 +6,7 @@
 #include <QOpenGLFunctions>
 
 #include "graph/error.h"
+#include "viewport/btf_material.h"
 #include "viewport/subdivision.h"
 
 namespace mg {
@@ -55,6 +56,11 @@ QImage OffscreenRenderer::render(int width, int height) {
     return renderer_.renderToImage(width, height);
 }
 
+Image OffscreenRenderer::renderLinear(int width, int height) {
+    makeCurrent();
+    return renderer_.renderLinear(width, height);
+}
+
 QImage OffscreenRenderer::display(const Image& linearRgb) {
     makeCurrent();
     return renderer_.displayToImage(linearRgb);
@@ -82,6 +88,29 @@ QImage renderHeightfieldPreview(MeshKind mesh, ImagePtr height, const Heightfiel
     offscreen.renderer().setMaterial(material);
     offscreen.renderer().setScene(scene);
     return offscreen.render(width, height_);
+}
+
+QImage renderBtfPreview(MeshKind mesh, std::shared_ptr<const BtfShadingModel> model,
+                        std::shared_ptr<const BtfReference> reference, ViewportScene scene,
+                        int width, int height, const std::string& objPath, bool frame) {
+    auto surface = std::make_shared<const SurfaceMesh>(makePreviewMesh(mesh, objPath));
+    if (frame) {
+        glm::vec3 centre;
+        float radius = 0.0f;
+        surface->boundingSphere(centre, radius);
+        const float aspect = scene.comparison == ComparisonMode::SideBySide
+                                 ? float(width / 2) / float(std::max(1, height))
+                                 : float(width) / float(std::max(1, height));
+        scene.camera.frameSphere(centre, radius, aspect);
+    }
+    auto material = std::make_shared<BtfMaterial>();
+    material->setModel(std::move(model));
+    material->setReference(std::move(reference));
+    OffscreenRenderer offscreen;
+    offscreen.renderer().setMesh(surface);
+    offscreen.renderer().setMaterial(material);
+    offscreen.renderer().setScene(scene);
+    return offscreen.render(width, height);
 }
 
 }  // namespace mg

@@ -7,6 +7,7 @@
 #include <QSurfaceFormat>
 #include <memory>
 
+#include "viewport/btf_shading.h"
 #include "viewport/renderer.h"
 
 class QOffscreenSurface;
@@ -28,6 +29,7 @@ public:
     // Setters of the Renderer need no context; render calls make it current themselves.
     Renderer& renderer() { return renderer_; }
     QImage render(int width, int height);
+    Image renderLinear(int width, int height);  // Renderer::renderLinear
     QImage display(const Image& linearRgb);
     std::string glRendererName() const;  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
 
@@ -44,5 +46,10 @@ private:
 QImage renderHeightfieldPreview(MeshKind mesh, ImagePtr height, const HeightfieldLook& look,
                                 ViewportScene scene, int width, int height_,
                                 const std::string& objPath = {}, bool frame = true);
+
+// One-shot BTF render (reference: null for no comparison); same framing rule.
+QImage renderBtfPreview(MeshKind mesh, std::shared_ptr<const BtfShadingModel> model,
+                        std::shared_ptr<const BtfReference> reference, ViewportScene scene,
+                        int width, int height, const std::string& objPath = {}, bool frame = true);
 
 }  // namespace mg

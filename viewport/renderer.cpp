@@ -7,9 +7,11 @@
 #include <QOpenGLVersionFunctionsFactory>
 #include <chrono>
 #include <glm/gtc/type_ptr.hpp>
+#include <limits>
 #include <map>
 
 #include "graph/error.h"
+#include "viewport/cpu_render.h"
 
 namespace mg {
 
@@ -53,8 +55,13 @@ uniform vec3 uLightRadiance;
 uniform vec3 uSkyColor;
 uniform vec3 uGroundColor;
 uniform float uAmbient;
+uniform bool uReferenceSide;  // side-by-side: this draw is the comparison's right view
+uniform float uSplitX;        // split: fragments right of this column show the reference
 vec3 hemisphereAmbient(vec3 n) {
     return uAmbient * mix(uGroundColor, uSkyColor, 0.5 + 0.5 * n.y);
+}
+bool comparisonReference() {
+    return uReferenceSide || gl_FragCoord.x >= uSplitX;
 }
 )glsl";
 
@@ -84,6 +91,7 @@ const char* const kDisplayPreludeGlsl = R"glsl(#version 410 core
 uniform sampler2D uScene;
 uniform float uExposureScale;
 uniform int uToneMap;  // 0 none, 1 Reinhard, 2 filmic
+uniform int uDividerColumn;  // -1: none
 out vec4 fragColor;
 vec3 toneMap(vec3 linear) {
     vec3 c = max(linear, vec3(0.0)) * uExposureScale;
@@ -276,6 +284,7 @@ void Renderer::ensureDisplayProgram() {
 void main() {
     vec3 c = toneMap(texelFetch(uScene, ivec2(gl_FragCoord.xy), 0).rgb);
     fragColor = vec4(ocioDisplay(vec4(c, 1.0)).rgb, 1.0);
+    if (int(gl_FragCoord.x) == uDividerColumn) fragColor = vec4(vec3(0.85), 1.0);
 }
 )glsl";
     gl_->displayProgram = buildProgram(kFullscreenVertexGlsl, fragment, "display");
@@ -328,6 +337,7 @@ void Renderer::runDisplayPass(unsigned sourceTexture, unsigned targetFbo, int wi
     program.setUniformValue("uScene", 0);
     program.setUniformValue("uExposureScale", std::exp2(scene_.exposure));
     program.setUniformValue("uToneMap", int(scene_.toneMap));
+    program.setUniformValue("uDividerColumn", dividerColumn_);
     for (size_t i = 0; i < gl_->lutTextures.size(); ++i) {
         f.glActiveTexture(GL_TEXTURE1 + GLenum(i));
         f.glBindTexture(gl_->lutTargets[i], gl_->lutTextures[i]);
@@ -392,10 +402,6 @@ void Renderer::render(unsigned targetFbo, int width, int height) {
         f.glDepthFunc(GL_LESS);
         f.glDisable(GL_CULL_FACE);
         program.bind();
-        const float aspect = float(width) / float(height);
-        const glm::mat4 viewProjection = scene_.camera.projection(aspect) * scene_.camera.view();
-        program.setUniformValue(program.uniformLocation("uViewProjection"),
-                                QMatrix4x4(glm::value_ptr(viewProjection)).transposed());
         program.setUniformValue("uTiling", scene_.tiling);
         const glm::vec3 eye = scene_.camera.position();
         const glm::vec3 lightDir = lightDirection(scene_.light);
@@ -410,16 +416,44 @@ void Renderer::render(unsigned targetFbo, int width, int height) {
         program.setUniformValue("uAmbient", light.ambient);
         material_->prepare(f);
         material_->bind(f, program, 0);
-        f.glBindVertexArray(gl_->meshVao);
-        f.glDrawElements(GL_TRIANGLES, gl_->indexCount, GL_UNSIGNED_INT, nullptr);
-        f.glBindVertexArray(0);
+        // One draw per view: the whole target, or the two halves of a side-by-side comparison.
+        struct View {
+            int x, width;
+            bool reference;
+        };
+        std::vector<View> views;
+        if (scene_.comparison == ComparisonMode::SideBySide) {
+            if (width / 2 > 0) views.push_back({0, width / 2, false});
+            views.push_back({width / 2, width - width / 2, true});
+        } else {
+            views.push_back({0, width, false});
+        }
+        const float split = scene_.comparison == ComparisonMode::Split
+                                ? splitColumn(scene_, width)
+                                : 1e9f;  // beyond any framebuffer
+        program.setUniformValue("uSplitX", split);
+        for (const View& view : views) {
+            f.glViewport(view.x, 0, view.width, height);
+            const float aspect = float(view.width) / float(height);
+            const glm::mat4 viewProjection =
+                scene_.camera.projection(aspect) * scene_.camera.view();
+            program.setUniformValue(program.uniformLocation("uViewProjection"),
+                                    QMatrix4x4(glm::value_ptr(viewProjection)).transposed());
+            program.setUniformValue("uReferenceSide", view.reference);
+            f.glBindVertexArray(gl_->meshVao);
+            f.glDrawElements(GL_TRIANGLES, gl_->indexCount, GL_UNSIGNED_INT, nullptr);
+            f.glBindVertexArray(0);
+        }
+        f.glViewport(0, 0, width, height);
         program.release();
     }
     if (gl_->multisampled)
         QOpenGLFramebufferObject::blitFramebuffer(gl_->hdr.get(), gl_->multisampled.get(),
                                                   GL_COLOR_BUFFER_BIT, GL_NEAREST);
 
+    dividerColumn_ = dividerColumn(scene_, width);
     runDisplayPass(gl_->hdr->texture(), targetFbo, width, height);
+    dividerColumn_ = -1;
     f.glFinish();
     lastFrameMs_ =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -436,6 +470,30 @@ QImage Renderer::renderToImage(int width, int height) {
     }
     render(gl_->output->handle(), width, height);
     return gl_->output->toImage().convertToFormat(QImage::Format_RGB888);
+}
+
+Image Renderer::renderLinear(int width, int height) {
+    if (!initialized_) initialize();
+    if (width <= 0 || height <= 0) throw Error("viewport: image size must be positive");
+    if (!gl_->output || gl_->output->width() != width || gl_->output->height() != height) {
+        QOpenGLFramebufferObjectFormat format;
+        format.setInternalTextureFormat(GL_RGBA8);
+        gl_->output = std::make_unique<QOpenGLFramebufferObject>(width, height, format);
+        if (!gl_->output->isValid()) throw Error("viewport: could not create the output target");
+    }
+    render(gl_->output->handle(), width, height);
+    QOpenGLFunctions_4_1_Core& f = *gl_->f;
+    std::vector<float> rgba(size_t(width) * size_t(height) * 4);
+    f.glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->hdr->handle());
+    f.glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    f.glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, rgba.data());
+    f.glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    Image image(width, height, {"r", "g", "b"});
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x)
+            for (int c = 0; c < 3; ++c)
+                image.at(x, height - 1 - y, c) = rgba[(size_t(y) * width + x) * 4 + c];
+    return image;
 }
 
 QImage Renderer::displayToImage(const Image& linearRgb) {

@@ -16,24 +16,12 @@
 #include "viewport/material.h"
 #include "viewport/mesh.h"
 #include "viewport/ocio_display.h"
+#include "viewport/scene.h"
 #include "viewport/shading.h"
 
 class QOpenGLContext;
 
 namespace mg {
-
-// Everything about a frame except the heavy data (mesh, material).
-struct ViewportScene {
-    OrbitCamera camera;
-    LightSettings light;
-    float tiling = 1.0f;                        // texture repeats per uv unit
-    glm::vec3 background{0.18f, 0.18f, 0.19f};  // scene-linear
-    ToneMap toneMap = ToneMap::Filmic;
-    float exposure = 0.0f;    // stops
-    std::string ocioDisplay;  // empty: the config's default display
-    std::string ocioView;     // empty: the display's default view
-    int samples = 4;          // MSAA samples of the scene pass (1: none)
-};
 
 class Renderer {
 public:
@@ -62,6 +50,9 @@ public:
     void render(unsigned targetFbo, int width, int height);
     // Renders into an internal RGBA8 framebuffer and reads it back (top row first).
     QImage renderToImage(int width, int height);
+    // The scene-linear frame (the RGBA16F scene target after the MSAA resolve, before tone
+    // mapping and OCIO) as channels r, g, b, row 0 at the top.
+    Image renderLinear(int width, int height);
     // The display pass alone, applied to a scene-linear RGB image (channels r, g, b or the
     // first three): what the OCIO view and tone map make of known values. For tests.
     QImage displayToImage(const Image& linearRgb);
@@ -85,6 +76,7 @@ private:
     std::vector<std::shared_ptr<SurfaceMaterial>> retiredMaterials_;  // GL freed next frame
     std::shared_ptr<const OcioDisplay> ocio_;
     double lastFrameMs_ = 0.0;
+    int dividerColumn_ = -1;  // only set while render() runs the display pass
 };
 
 }  // namespace mg

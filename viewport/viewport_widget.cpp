@@ -71,6 +71,42 @@ void ViewportWidget::setMaterial(std::shared_ptr<SurfaceMaterial> material) {
     update();
 }
 
+bool ViewportWidget::setBtf(const BtfPtr& btf, ImagePtr referenceHeight, float bumpStrength) {
+    if (!btf) {
+        setMaterial(nullptr);
+        return true;
+    }
+    try {
+        std::shared_ptr<BtfReference> reference;
+        if (referenceHeight) {
+            reference = std::make_shared<BtfReference>();
+            reference->height = makeHeightfieldTexture(referenceHeight.get());
+            reference->bumpStrength = bumpStrength;
+        }
+        setBtfModel(buildBtfShadingModel(*btf), std::move(reference));
+    } catch (const Error& e) {
+        reportError(QString::fromStdString(e.what()));
+        return false;
+    }
+    return true;
+}
+
+void ViewportWidget::setBtfModel(std::shared_ptr<const BtfShadingModel> model,
+                                 std::shared_ptr<const BtfReference> reference) {
+    // A fresh material per model: the renderer frees the old one's textures next frame.
+    btfMaterial_ = std::make_shared<BtfMaterial>();
+    btfMaterial_->setModel(std::move(model));
+    btfMaterial_->setReference(std::move(reference));
+    renderer_.setMaterial(btfMaterial_);
+    update();
+}
+
+void ViewportWidget::setComparison(ComparisonMode mode, float splitPosition) {
+    scene().comparison = mode;
+    scene().splitPosition = std::clamp(splitPosition, 0.0f, 1.0f);
+    update();
+}
+
 void ViewportWidget::setLight(float thetaDegrees, float phiDegrees) {
     scene().light.thetaDegrees = std::clamp(thetaDegrees, 0.0f, 180.0f);
     scene().light.phiDegrees = std::fmod(phiDegrees + 360.0f, 360.0f);
@@ -202,7 +238,10 @@ void ViewportWidget::mousePressEvent(QMouseEvent* event) {
     lastMouse_ = event->position().toPoint();
     const bool ctrl = event->modifiers() & Qt::ControlModifier;
     const bool shift = event->modifiers() & Qt::ShiftModifier;
-    if (event->button() == Qt::RightButton || (event->button() == Qt::LeftButton && ctrl))
+    const bool alt = event->modifiers() & Qt::AltModifier;
+    if (event->button() == Qt::LeftButton && alt && scene().comparison == ComparisonMode::Split)
+        drag_ = Drag::Split;
+    else if (event->button() == Qt::RightButton || (event->button() == Qt::LeftButton && ctrl))
         drag_ = Drag::Light;
     else if (event->button() == Qt::MiddleButton || (event->button() == Qt::LeftButton && shift))
         drag_ = Drag::Pan;
@@ -225,6 +264,10 @@ void ViewportWidget::mouseMoveEvent(QMouseEvent* event) {
         case Drag::Light:
             setLight(scene().light.thetaDegrees + 0.4f * float(delta.y()),
                      scene().light.phiDegrees + 0.5f * float(delta.x()));
+            break;
+        case Drag::Split:
+            setComparison(ComparisonMode::Split,
+                          float(position.x()) / float(std::max(1, QWidget::width())));
             break;
         case Drag::None:
             break;

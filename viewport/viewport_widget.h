@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "graph/image.h"
+#include "viewport/btf_material.h"
 #include "viewport/renderer.h"
 #include "viewport/subdivision.h"
 
@@ -33,6 +34,17 @@ public:
     void setHeightfieldLook(const HeightfieldLook& look);
     HeightfieldLook heightfieldLook() const;
     void setMaterial(std::shared_ptr<SurfaceMaterial> material);
+    // BTF shading (any graph/btf.h Btf: the model is built here, on the calling thread — a
+    // PCA for large BTFs takes seconds, so callers with big data build it off the UI thread
+    // and use the overload). `referenceHeight` feeds the comparison's "average BRDF + normal
+    // mapping" side (null: no comparison). Returns false (and emits errorOccurred) on failure.
+    bool setBtf(const BtfPtr& btf, ImagePtr referenceHeight = {}, float bumpStrength = 1.0f);
+    void setBtfModel(std::shared_ptr<const BtfShadingModel> model,
+                     std::shared_ptr<const BtfReference> reference = {});
+    // Comparison layout (scene.h) and the split position (0..1 of the width; the divider can
+    // also be dragged with Alt+left).
+    void setComparison(ComparisonMode mode, float splitPosition = 0.5f);
+    ComparisonMode comparison() const { return scene().comparison; }
 
     // Light direction in degrees (θ from +y, φ from +x towards +z) and the rest of the light.
     void setLight(float thetaDegrees, float phiDegrees);
@@ -83,8 +95,9 @@ private:
 
     Renderer renderer_;
     std::shared_ptr<HeightfieldMaterial> heightfieldMaterial_;
+    std::shared_ptr<BtfMaterial> btfMaterial_;
     MeshKind meshKind_ = MeshKind::Sphere;
-    enum class Drag { None, Orbit, Pan, Light } drag_ = Drag::None;
+    enum class Drag { None, Orbit, Pan, Light, Split } drag_ = Drag::None;
     QPoint lastMouse_;
     bool glFailed_ = false;
 };

@@ -10,6 +10,7 @@
 #include "graph/parallel.h"
 #include "nodes/btf/acquire.h"
 #include "nodes/btf/btf_file.h"
+#include "nodes/btf/btf_loader.h"
 #include "nodes/io/image_file.h"
 
 namespace mg::cli {
@@ -98,13 +99,15 @@ int runInfo(ArgReader& r) {
         if (r.flag("--json")) json = true;
         else throw UsageError("unexpected argument '" + r.peek() + "'");
     }
-    std::string format = detectBtfFormat(file);
+    std::string format = btfFormatName(file);
+    std::string description = describeBtfFormat(file);
     auto btf = loadBtf(file);
-    auto bytes = std::filesystem::file_size(file);
+    uint64_t bytes = btfSourceBytes(file);
     if (json) {
         Json out = Json::object();
         out.set("file", file)
             .set("format", format)
+            .set("format_description", description)
             .set("width", btf->width())
             .set("height", btf->height())
             .set("channels", Json::array().push("R").push("G").push("B"))
@@ -117,7 +120,7 @@ int runInfo(ArgReader& r) {
         std::cout << out.dump() << "\n";
     } else {
         std::cout << file << "\n"
-                  << "  format    " << format << " (version " << kMgbtfVersion << ")\n"
+                  << "  format    " << description << "\n"
                   << "  size      " << btf->width() << " x " << btf->height() << " texels\n"
                   << "  channels  R G B (linear, half storage)\n"
                   << "  lights    " << btf->lights().directions.size() << ": " << ringSummary(btf->lights()) << "\n"

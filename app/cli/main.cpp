@@ -21,6 +21,8 @@ extern const Command kInfoCommand;   // cmd_info.cpp
 extern const Command kNodesCommand;  // cmd_nodes.cpp
 extern const Command kBtfCommand;    // cmd_btf.cpp
 extern const Command kDbCommand;     // cmd_db.cpp
+extern const Command kRenderCommand;  // cmd_render.cpp
+extern const Command kExportCommand;  // cmd_export.cpp
 
 namespace {
 
@@ -30,6 +32,8 @@ const Command* const kCommands[] = {
     &kNodesCommand,
     &kBtfCommand,
     &kDbCommand,
+    &kRenderCommand,
+    &kExportCommand,
 };
 
 const Command* findCommand(const std::string& name) {

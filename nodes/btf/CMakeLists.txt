@@ -5,3 +5,5 @@ target_sources(mesograph_nodes PRIVATE ${family_sources})
 target_link_libraries(mesograph_nodes PUBLIC Imath::Imath)
 # btf.reconstruct integrates normals with FFTW (single precision, Frankot–Chellappa).
 target_link_libraries(mesograph_nodes PUBLIC PkgConfig::FFTW3F)
+# Measured-BTF importers (Bonn UBO2003/ATRIUM/UTIA image sets, UBO2014 DFMF).
+include(${CMAKE_CURRENT_SOURCE_DIR}/import.cmake)

@@ -212,19 +212,4 @@ std::shared_ptr<const Btf> openMgbtf(const std::filesystem::path& path) {
     return std::make_shared<MappedBtf>(std::move(map), h, std::move(lights), std::move(views));
 }
 
-std::string detectBtfFormat(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error("cannot open BTF file '" + path.string() + "'");
-    char head[8] = {};
-    in.read(head, sizeof head);
-    if (in.gcount() == sizeof head && std::memcmp(head, kMgbtfMagic, sizeof head) == 0)
-        return "mgbtf";
-    throw Error("'" + path.string() + "' is not a BTF file this build can read (supported: .mgbtf)");
-}
-
-std::shared_ptr<const Btf> loadBtf(const std::filesystem::path& path) {
-    detectBtfFormat(path);
-    return openMgbtf(path);
-}
-
 }  // namespace mg

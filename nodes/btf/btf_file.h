@@ -22,9 +22,6 @@ void writeMgbtf(const std::filesystem::path& path, const Btf& btf);
 // wrong magic, an unsupported version/layout, or sizes inconsistent with the file length.
 std::shared_ptr<const Btf> openMgbtf(const std::filesystem::path& path);
 
-// Any supported BTF file, chosen by its content (today: .mgbtf).
-std::shared_ptr<const Btf> loadBtf(const std::filesystem::path& path);
-// A short name of the file's format ("mgbtf"), or throws mg::Error if unrecognised.
-std::string detectBtfFormat(const std::filesystem::path& path);
+// Reading any supported BTF (native, Bonn, UTIA) by content: loadBtf in btf_loader.h.
 
 }  // namespace mg

@@ -2,6 +2,7 @@
 // from a heightfield). The algorithms live in btf_file.h and acquire.h.
 #include "nodes/btf/acquire.h"
 #include "nodes/btf/btf_file.h"
+#include "nodes/btf/btf_loader.h"
 #include "nodes/btf/reconstruct.h"
 #include "nodes/register_all.h"
 
@@ -22,15 +23,21 @@ NodeDef sourceNode() {
     d.type = "btf.source";
     d.label = "BTF Source";
     d.category = "BTF";
-    d.description = "Loads a BTF file (.mgbtf) by memory-mapping it; the preview is the image "
-                    "for the sampled light and view closest to frontal.";
+    d.description = "Loads a BTF: native .mgbtf (memory-mapped), Bonn UBO2014 .btf (DFMF "
+                    "factors kept, values reconstructed on demand) or a folder of Bonn "
+                    "UBO2003/ATRIUM or UTIA images; the preview is the image for the sampled "
+                    "light and view closest to frontal.";
     d.outputs = {{"btf", PortType::Btf, false, "the BTF"},
                  {"preview", PortType::Image, false, "RGB image, frontal light and view"}};
-    d.params = {ParamSpec::fileParam("file").withLabel("File").describe("BTF file to load")};
+    d.params = {ParamSpec::fileParam("file").withLabel("File").describe(
+                    "BTF file (.mgbtf, .btf) or folder of measured images to load")};
     d.compute = [](ComputeContext& ctx) {
         std::string file = ctx.getFile("file");
         if (file.empty()) throw Error("parameter 'file' is empty");
-        auto btf = loadBtf(file);
+        BtfLoadOptions options;
+        options.cancel = &ctx.cancelToken();
+        options.progress = [&ctx](float f) { ctx.progress(f); };
+        auto btf = loadBtf(file, options);
         ctx.checkCancelled();
         ctx.setOutput("preview", std::make_shared<const Image>(btfFrontalImage(*btf)));
         ctx.setOutput("btf", btf);

@@ -19,6 +19,7 @@
 #include "graph/parallel.h"
 #include "nodes/btf/btf_data.h"
 #include "nodes/btf/btf_file.h"
+#include "nodes/btf/btf_loader.h"
 #include "nodes/io/image_file.h"
 
 namespace mg {
@@ -728,7 +729,7 @@ std::vector<DatabaseMaterialSource> loadManifestMaterials(const DatabaseManifest
     for (const auto& m : manifest.materials) {
         DatabaseMaterialSource s;
         s.name = m.name;
-        s.btf = loadBtf(m.file);
+        s.btf = loadBtf(m.file.string());
         s.traits = m.traits;
         if (!m.height.empty()) {
             Image h = readImageFile(m.height.string());

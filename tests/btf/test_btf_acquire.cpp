@@ -10,6 +10,7 @@
 #include "graph/parallel.h"
 #include "nodes/btf/acquire.h"
 #include "nodes/btf/btf_file.h"
+#include "nodes/btf/btf_loader.h"
 #include "nodes/io/image_file.h"
 #include "nodes/register_all.h"
 

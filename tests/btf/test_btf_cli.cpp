@@ -9,6 +9,7 @@
 #include "graph/atomic_file.h"
 #include "nodes/btf/btf_data.h"
 #include "nodes/btf/btf_file.h"
+#include "nodes/btf/btf_loader.h"
 #include "nodes/io/image_file.h"
 
 using namespace mg;

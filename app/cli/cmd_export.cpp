@@ -1,0 +1,176 @@
+// `mesograph-cli export`: a graph output for renderers without BTF support (baked maps + a
+// MaterialX document) or as BTF files (a Bonn-style image set, the native .mgbtf).
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "cli_common.h"
+#include "graph/parallel.h"
+#include "nodes/btf/btf_file.h"
+#include "nodes/export/bake_maps.h"
+#include "nodes/export/bonn_export.h"
+#include "nodes/export/materialx.h"
+
+namespace mg::cli {
+
+// cmd_render.cpp.
+struct EvaluationFailed : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+DataPtr evaluateGraphOutput(const std::string& graphPath, const std::string& portText,
+                            const std::vector<std::string>& sets, PortType* type);
+
+namespace {
+
+const char* const kUsage =
+    R"(usage: mesograph-cli export GRAPH --output NODE.PORT TARGET... [options]
+
+targets (at least one):
+  --materialx DIR         bake height, normal, albedo and roughness maps (PNG) and write
+                          DIR/NAME.mtlx (MaterialX 1.38, standard_surface) referencing them.
+                          Btf outputs: maps baked from the BTF (docs/export.md); Image outputs
+                          (heightfields): height and normal maps, constant colour/roughness
+  --bonn DIR              Btf outputs: one image per (light, view) pair,
+                          "DIR/tvTTT_pvPPP/tlTTT plPPP tvTTT pvPPP.png" (DIR must not exist or
+                          be empty)
+  --mgbtf FILE            Btf outputs: the native memory-mappable BTF file
+
+options:
+  --size N                baked maps are resampled to N x N (default: the output's size)
+  --name NAME             MaterialX element and file name stem (default: the node id)
+  --bonn-encoding E       srgb8 (default), srgb16 (PNG, sRGB curve, clamped to [0, 1]) or
+                          exr (half float, linear, unclamped)
+  --bump K                Image outputs: normal-map strength (heights in texels; default 1)
+  --set NODE.PARAM=VALUE  change a parameter before evaluating (repeatable)
+  --threads N             worker threads
+
+Prints one line per file group written; every file is written atomically.
+)";
+
+struct ExportOptions {
+    std::string graphPath, output, materialxDir, bonnDir, mgbtfFile, name;
+    int size = 0;
+    float bump = 1.0f;
+    BonnEncoding encoding = BonnEncoding::Srgb8;
+    std::vector<std::string> sets;
+    std::optional<long long> threads;
+};
+
+ExportOptions parseOptions(const std::vector<std::string>& args) {
+    ExportOptions o;
+    ArgReader r(args);
+    std::vector<std::string> positional;
+    while (!r.atEnd()) {
+        std::string v;
+        if (r.option("--output", v)) {
+            o.output = v;
+        } else if (r.option("--materialx", v)) {
+            o.materialxDir = v;
+        } else if (r.option("--bonn", v)) {
+            o.bonnDir = v;
+        } else if (r.option("--mgbtf", v)) {
+            o.mgbtfFile = v;
+        } else if (r.option("--size", v)) {
+            o.size = int(parseIntOption("--size", v, 1, 16384));
+        } else if (r.option("--name", v)) {
+            o.name = v;
+        } else if (r.option("--bonn-encoding", v)) {
+            try {
+                o.encoding = bonnEncodingFromName(v);
+            } catch (const Error& e) {
+                throw UsageError(std::string("--bonn-encoding: ") + e.what());
+            }
+        } else if (r.option("--bump", v)) {
+            try {
+                o.bump = std::stof(v);
+            } catch (const std::exception&) {
+                throw UsageError("--bump expects a number, got '" + v + "'");
+            }
+        } else if (r.option("--set", v)) {
+            o.sets.push_back(v);
+        } else if (r.option("--threads", v)) {
+            o.threads = parseIntOption("--threads", v, 1, 1024);
+        } else if (r.nextIsOption()) {
+            throw UsageError("unknown option '" + r.peek() + "'");
+        } else {
+            positional.push_back(r.take());
+        }
+    }
+    if (positional.empty()) throw UsageError("missing GRAPH");
+    if (positional.size() > 1) throw UsageError("unexpected argument '" + positional[1] + "'");
+    o.graphPath = positional[0];
+    if (o.output.empty()) throw UsageError("missing --output NODE.PORT");
+    if (o.materialxDir.empty() && o.bonnDir.empty() && o.mgbtfFile.empty())
+        throw UsageError("nothing to do: give --materialx DIR, --bonn DIR or --mgbtf FILE");
+    return o;
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int runExport(const std::vector<std::string>& args) {
+    const ExportOptions o = parseOptions(args);
+    if (o.threads) setThreadCount(int(*o.threads));
+    PortType type = PortType::Image;
+    const DataPtr value = evaluateGraphOutput(o.graphPath, o.output, o.sets, &type);
+    if (type != PortType::Image && type != PortType::Btf)
+        throw Error("--output " + o.output + " is a " + std::string(portTypeName(type)) +
+                    " output; export takes Image and Btf outputs");
+    if (type == PortType::Image && (!o.bonnDir.empty() || !o.mgbtfFile.empty()))
+        throw Error("--output " + o.output + " is an Image: --bonn and --mgbtf need a Btf output");
+    const std::string name = o.name.empty() ? o.output.substr(0, o.output.find('.')) : o.name;
+
+    if (!o.materialxDir.empty()) {
+        const auto t0 = std::chrono::steady_clock::now();
+        BakedMaps maps;
+        if (type == PortType::Btf) {
+            BakeParams p;
+            p.size = o.size;
+            maps = bakeBtfMaps(static_cast<const Btf&>(*value), p);
+        } else {
+            maps = bakeHeightfieldMaps(static_cast<const Image&>(*value), o.bump, o.size);
+        }
+        MaterialxExportOptions mx;
+        mx.name = name;
+        const MaterialxExport written = writeMaterialx(maps, o.materialxDir, mx);
+        std::cout << "materialx " << written.document.string() << " (" << written.files.size() - 1
+                  << " maps, " << maps.height.width() << "x" << maps.height.height() << ", "
+                  << msSince(t0) << " ms)\n";
+    }
+    if (!o.bonnDir.empty()) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const BonnExportResult r =
+            exportBonnImageSet(static_cast<const Btf&>(*value), o.bonnDir, o.encoding);
+        std::cout << "bonn " << o.bonnDir << " (" << r.images << " images, " << msSince(t0)
+                  << " ms)\n";
+        if (r.clippedValues)
+            printWarning(std::to_string(r.clippedValues) +
+                         " values outside [0, 1] were clamped (use --bonn-encoding exr to keep "
+                         "them)");
+    }
+    if (!o.mgbtfFile.empty()) {
+        const auto t0 = std::chrono::steady_clock::now();
+        writeMgbtf(o.mgbtfFile, static_cast<const Btf&>(*value));
+        std::cout << "mgbtf " << o.mgbtfFile << " (" << msSince(t0) << " ms)\n";
+    }
+    return kExitOk;
+}
+
+int runExportCommand(const std::vector<std::string>& args) {
+    try {
+        return runExport(args);
+    } catch (const EvaluationFailed& e) {
+        printError(e.what());
+        return kExitEvalFailed;
+    }
+}
+
+}  // namespace
+
+extern const Command kExportCommand;
+const Command kExportCommand{"export",
+                             "bake maps + MaterialX, or write a BTF as a Bonn image set / .mgbtf",
+                             kUsage, runExportCommand};
+
+}  // namespace mg::cli

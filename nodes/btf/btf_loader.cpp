@@ -1,0 +1,104 @@
+#include "nodes/btf/btf_loader.h"
+
+#include <cctype>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "graph/error.h"
+#include "nodes/btf/btf_file.h"
+#include "nodes/btf/import_image_set.h"
+#include "nodes/btf/import_ubo2014.h"
+
+namespace mg {
+
+namespace {
+
+enum class Kind { Mgbtf, Ubo2014, ImageSet };
+
+Kind detect(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) return Kind::ImageSet;
+    if (!fs::exists(path, ec)) throw Error("BTF file '" + path + "' does not exist");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error("cannot open BTF file '" + path + "'");
+    char head[10] = {};
+    in.read(head, sizeof head);
+    const auto got = size_t(in.gcount());
+    if (got >= sizeof kMgbtfMagic && std::memcmp(head, kMgbtfMagic, sizeof kMgbtfMagic) == 0)
+        return Kind::Mgbtf;
+    if (got >= 1 && head[0] == '!') return Kind::Ubo2014;  // the UBO importer names the variant
+    std::string ext = fs::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".btf") return Kind::Ubo2014;  // it reports the bad signature
+    throw Error("'" + path +
+                "' is not a BTF file this build can read (supported: .mgbtf, Bonn "
+                "UBO2014 .btf, or a folder of Bonn/UTIA images named like "
+                "'tl015 pl060 tv030 pv000.jpg')");
+}
+
+}  // namespace
+
+BtfPtr loadBtf(const std::string& path, const BtfLoadOptions& options) {
+    switch (detect(path)) {
+        case Kind::Mgbtf:
+            return openMgbtf(path);
+        case Kind::Ubo2014: {
+            Ubo2014Options o;
+            o.cancel = options.cancel;
+            o.progress = options.progress;
+            return loadUbo2014(path, o);
+        }
+        case Kind::ImageSet: {
+            ImageSetOptions o;
+            o.cancel = options.cancel;
+            o.progress = options.progress;
+            return importImageSet(std::filesystem::path(path), o);
+        }
+    }
+    return nullptr;
+}
+
+std::string btfFormatName(const std::string& path) {
+    switch (detect(path)) {
+        case Kind::Mgbtf:
+            return "mgbtf";
+        case Kind::Ubo2014:
+            readUbo2014Header(path);
+            return "ubo2014";
+        case Kind::ImageSet:
+            scanImageSet(path);
+            return "image-set";
+    }
+    return {};
+}
+
+std::string describeBtfFormat(const std::string& path) {
+    switch (detect(path)) {
+        case Kind::Mgbtf:
+            openMgbtf(path);  // validates
+            return "mgbtf (MesoGraph native, version " + std::to_string(kMgbtfVersion) + ")";
+        case Kind::Ubo2014:
+            return describeUbo2014(readUbo2014Header(path));
+        case Kind::ImageSet:
+            return describeImageSet(scanImageSet(path));
+    }
+    return {};
+}
+
+uint64_t btfSourceBytes(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(path, ec)) {
+        auto n = std::filesystem::file_size(path, ec);
+        return ec ? 0 : n;
+    }
+    uint64_t total = 0;
+    for (const auto& f : scanImageSet(path).files) {
+        auto n = std::filesystem::file_size(f, ec);
+        if (!ec) total += n;
+    }
+    return total;
+}
+
+}  // namespace mg

@@ -1,0 +1,34 @@
+#pragma once
+// One entry point for every BTF this build reads, chosen by content (then extension):
+//   .mgbtf        MesoGraph native (btf_file.h), memory-mapped
+//   .btf          Bonn UBO2014 DFMF (import_ubo2014.h), factors kept, values reconstructed
+//   a folder      Bonn UBO2003/ATRIUM or UTIA image set (import_image_set.h), decoded to half
+// `btf.source` and `mesograph-cli btf info|sample|slice|convert` go through loadBtf.
+#include <string>
+
+#include "graph/btf.h"
+#include "graph/cancel.h"
+
+namespace mg {
+
+struct BtfLoadOptions {
+    const CancelToken* cancel = nullptr;
+    ProgressFn progress;
+};
+
+// Loads any supported BTF. Throws mg::Error naming the file (and the field at fault) for a
+// missing, unrecognised, truncated or inconsistent input.
+BtfPtr loadBtf(const std::string& path, const BtfLoadOptions& options = {});
+
+// Short format name without loading the payload: "mgbtf", "ubo2014" or "image-set".
+// Throws mg::Error naming the file if it is none of them.
+std::string btfFormatName(const std::string& path);
+
+// One line describing what the file holds, for `btf info` (format, variant, sampling):
+// e.g. "ubo2014 (Bonn DFMF '!DFMF08FCR', meta version 4, colour model 11, …)".
+std::string describeBtfFormat(const std::string& path);
+
+// Bytes on disk: the file's size, or the sum of the images of an image set.
+uint64_t btfSourceBytes(const std::string& path);
+
+}  // namespace mg
