@@ -87,14 +87,12 @@ struct SweepScratch {
     std::vector<float> heights, fwdLine, bwdLine, fwdFirst, bwdFirst;
     std::vector<int> stack, rowOffset, column, texelRow;
     std::vector<float> rowFrac, texelFrac;
+    std::vector<float> fwdPlane, bwdPlane;  // a transposed task's slopes before transposing
 };
 
 void sweepLinePair(const float* hf, int w, int h, double dy, float* fwd, float* bwd,
-                   bool transposedOutput, SweepScratch& sc) {
-    // Texel (x, Y) of the swept grid is output element Y·rowStride + x·columnStride: a swept
-    // transposed grid writes straight into the untransposed output.
-    const size_t rowStride = transposedOutput ? 1 : size_t(w);
-    const size_t columnStride = transposedOutput ? size_t(h) : 1;
+                   SweepScratch& sc) {
+    const size_t rowStride = size_t(w);
     const float stepLength = float(std::sqrt(1.0 + dy * dy));
     const int length = 3 * w;
     sc.heights.resize(length);
@@ -186,19 +184,19 @@ void sweepLinePair(const float* hf, int w, int h, double dy, float* fwd, float* 
             if (fwd) {
                 const float first = (1 - f) * sc.fwdLine[x];
                 if (y0 == 0) sc.fwdFirst[x] = first;
-                else fwd[Y * rowStride + x * columnStride] += first;
-                fwd[Y1 * rowStride + x * columnStride] = f * sc.fwdLine[x];
+                else fwd[Y * rowStride + x] += first;
+                fwd[Y1 * rowStride + x] = f * sc.fwdLine[x];
             }
             if (bwd) {
                 const float first = (1 - f) * sc.bwdLine[x];
                 if (y0 == 0) sc.bwdFirst[x] = first;
-                else bwd[Y * rowStride + x * columnStride] += first;
-                bwd[Y1 * rowStride + x * columnStride] = f * sc.bwdLine[x];
+                else bwd[Y * rowStride + x] += first;
+                bwd[Y1 * rowStride + x] = f * sc.bwdLine[x];
             }
         }
     }
     for (int x = 0; x < w; ++x) {
-        const size_t i = sc.texelRow[x] * rowStride + x * columnStride;  // line 0's row at x
+        const size_t i = sc.texelRow[x] * rowStride + x;  // line 0's row at x
         if (fwd) fwd[i] += sc.fwdFirst[x];
         if (bwd) bwd[i] += sc.bwdFirst[x];
     }
@@ -259,6 +257,44 @@ std::vector<std::string> mesostructureChannelNames() {
 
 namespace {
 
+// acc[x · 32 + q] += w_cos[q] · t and acc[x · 32 + 16 + q] += w_sin[q] · t for the polar
+// table value t at each texel's coordinate; with a second sector (indexB non-null) t is
+// T(s_A) + sign[q] · T(s_B). The hottest loop of the features: also compiled for AVX2 (same
+// IEEE operations, so the same bits) and picked at load time where the CPU has it.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void accumulateSectorRow(const float* table, int w, const int* indexA, const float* fracA,
+                         const int* indexB, const float* fracB, const float* pairSign,
+                         const float* wc, const float* ws, float* acc) {
+    if (indexB) {
+        for (int x = 0; x < w; ++x) {
+            const float* a0 = table + size_t(indexA[x]) * 16;
+            const float* b0 = table + size_t(indexB[x]) * 16;
+            const float fa = fracA[x], fb = fracB[x];
+            float* c = acc + size_t(x) * 32;
+            for (int q = 0; q < 16; ++q) {
+                const float ta = a0[q] + fa * (a0[16 + q] - a0[q]);
+                const float tb = b0[q] + fb * (b0[16 + q] - b0[q]);
+                const float t = ta + pairSign[q] * tb;
+                c[q] += wc[q] * t;
+                c[16 + q] += ws[q] * t;
+            }
+        }
+    } else {
+        for (int x = 0; x < w; ++x) {
+            const float* a0 = table + size_t(indexA[x]) * 16;
+            const float fa = fracA[x];
+            float* c = acc + size_t(x) * 32;
+            for (int q = 0; q < 16; ++q) {
+                const float t = a0[q] + fa * (a0[16 + q] - a0[q]);
+                c[q] += wc[q] * t;
+                c[16 + q] += ws[q] * t;
+            }
+        }
+    }
+}
+
 // One unit of sweep work: an azimuth (forward) and optionally its opposite (backward) that
 // share line geometry; `transposed` sweeps the transposed grid (directions nearer to ±y).
 struct SweepTask {
@@ -295,25 +331,46 @@ std::vector<SweepTask> sweepTasks(int n) {
     return tasks;
 }
 
-// Fills slopes[k * w * h + y * w + x] for every azimuth; tasks run in parallel, each writes
-// only its own azimuths' slabs, so the result is the same for any thread count.
-void horizonSlopesInto(const std::vector<float>& hf, int w, int h, int n, float* slopes,
-                       const CancelToken* cancel) {
-    const size_t plane = size_t(w) * h;
-    const std::vector<SweepTask> tasks = sweepTasks(n);
-    std::vector<float> hfT;  // transposed copy for directions that advance one row per step
+// The transposed copy of the heights that tasks nearer to ±y sweep (empty if none does).
+std::vector<float> transposedIfNeeded(const std::vector<float>& hf, int w, int h,
+                                      const std::vector<SweepTask>& tasks) {
+    std::vector<float> hfT;
     if (std::any_of(tasks.begin(), tasks.end(), [](const SweepTask& t) { return t.transposed; })) {
-        hfT.resize(plane);
+        hfT.resize(size_t(w) * h);
         transposeInto(hf.data(), w, h, hfT.data());
     }
-    parallelFor(0, int64_t(tasks.size()), 1, [&](int64_t a, int64_t b) {
-        SweepScratch scratch;
+    return hfT;
+}
+
+// Runs tasks [first, last): the slopes of azimuth a go to slopes[slot(a) * w * h + y * w + x].
+// Tasks run in parallel, each writes only its own azimuths' planes, so the result is the same
+// for any thread count.
+template <typename Slot>
+void sweepTasksInto(const std::vector<float>& hf, const std::vector<float>& hfT, int w, int h,
+                    const std::vector<SweepTask>& tasks, int first, int last, Slot slot,
+                    float* slopes, const CancelToken* cancel) {
+    const size_t plane = size_t(w) * h;
+    parallelFor(first, last, 1, [&](int64_t a, int64_t b) {
+        // Per worker thread and kept between calls: the scratch holds two planes, and fresh
+        // pages cost as much as the sweeps on a VM.
+        thread_local SweepScratch scratch;
         for (int64_t i = a; i < b; ++i) {
             const SweepTask& t = tasks[size_t(i)];
-            float* fwd = t.forward >= 0 ? slopes + size_t(t.forward) * plane : nullptr;
-            float* bwd = t.backward >= 0 ? slopes + size_t(t.backward) * plane : nullptr;
-            if (t.transposed) sweepLinePair(hfT.data(), h, w, t.dy, fwd, bwd, true, scratch);
-            else sweepLinePair(hf.data(), w, h, t.dy, fwd, bwd, false, scratch);
+            float* fwd = t.forward >= 0 ? slopes + size_t(slot(t.forward)) * plane : nullptr;
+            float* bwd = t.backward >= 0 ? slopes + size_t(slot(t.backward)) * plane : nullptr;
+            if (!t.transposed) {
+                sweepLinePair(hf.data(), w, h, t.dy, fwd, bwd, scratch);
+                continue;
+            }
+            // The transposed grid's slopes are written in its own layout (row-contiguous),
+            // then block-transposed: scattering them straight into the output would miss the
+            // cache on every texel.
+            scratch.fwdPlane.resize(fwd ? plane : 0);
+            scratch.bwdPlane.resize(bwd ? plane : 0);
+            sweepLinePair(hfT.data(), h, w, t.dy, fwd ? scratch.fwdPlane.data() : nullptr,
+                          bwd ? scratch.bwdPlane.data() : nullptr, scratch);
+            if (fwd) transposeInto(scratch.fwdPlane.data(), h, w, fwd);
+            if (bwd) transposeInto(scratch.bwdPlane.data(), h, w, bwd);
         }
     }, cancel);
 }
@@ -325,8 +382,11 @@ std::vector<float> computeHorizonSlopes(const Image& height, const Mesostructure
     validate(height, p);
     const int w = height.width(), h = height.height();
     const std::vector<float> hf = scaledHeights(height, p.scale);
+    const std::vector<SweepTask> tasks = sweepTasks(p.azimuths);
+    const std::vector<float> hfT = transposedIfNeeded(hf, w, h, tasks);
     std::vector<float> slopes(size_t(p.azimuths) * w * h);
-    horizonSlopesInto(hf, w, h, p.azimuths, slopes.data(), cancel);
+    sweepTasksInto(hf, hfT, w, h, tasks, 0, int(tasks.size()), [](int a) { return a; },
+                   slopes.data(), cancel);
     return slopes;
 }
 
@@ -348,13 +408,6 @@ Image computeMesostructureFeatures(const Image& height, const MesostructureParam
             }
     }, cancel);
     if (progress) progress(0.05f);
-
-    // Uninitialised: the sweeps write every slope, and zeroing N planes costs as much as a
-    // third of the sweeps on a VM with expensive fresh pages.
-    const size_t plane = size_t(w) * h;
-    std::unique_ptr<float[]> slopes(new float[size_t(n) * plane]);
-    horizonSlopesInto(hf, w, h, n, slopes.get(), cancel);
-    if (progress) progress(0.6f);
 
     // Azimuth integrals of sector k (width Δ = 2π/N around φ_k) for m = -4..4 (index m + 4).
     std::vector<std::array<float, 9>> azimuthWeights(n);
@@ -385,73 +438,80 @@ Image computeMesostructureFeatures(const Image& height, const MesostructureParam
     const float* table = polarTable().values.front().data();  // kTableSize × 16, contiguous
     // Opposite sectors k and k + N/2 (N even) have the same azimuth weights up to (−1)^m, so
     // they are projected together: c += w_k · (T(s_k) ± T(s_{k+N/2})), half the multiply-adds.
+    // Sweep task g holds sector group g (the pair k = g, g + N/2; for odd N the sector g).
     const bool paired = n % 2 == 0;
-    const int groups = paired ? n / 2 : n;
+    const std::vector<SweepTask> tasks = sweepTasks(n);
+    const int groups = int(tasks.size());
     alignas(64) float pairSign[16];
     for (int q = 0; q < 16; ++q) pairSign[q] = q < kPolarPairs && pairM[q] % 2 ? -1.0f : 1.0f;
-    // Per row: sector groups outer, texels inner, so each sector's slopes stream sequentially
-    // and the row's accumulators stay in cache.
-    parallelForRows(h, [&](int y0, int y1) {
-        std::vector<float> acc(size_t(w) * 32);
-        std::vector<int> indexA(w), indexB(w);
-        std::vector<float> fracA(w), fracB(w);
-        // Table position of sin(horizon elevation) = slope / √(1 + slope²); vectorises.
-        auto tableCoordinates = [&](const float* slope, int* index, float* frac) {
-            for (int x = 0; x < w; ++x) {
-                const float u = slope[x] / std::sqrt(1.0f + slope[x] * slope[x]) * (kTableSize - 1);
-                const int i = std::min(int(u), kTableSize - 2);
-                index[x] = i;
-                frac[x] = u - float(i);
-            }
+    const std::vector<float> hfT = transposedIfNeeded(hf, w, h, tasks);
+
+    // Groups are swept and projected in batches: the slopes of one batch live in a buffer
+    // reused by the next, and the output's SH planes accumulate across batches. Holding all N
+    // slope planes at once would cost N fresh pages per texel row, which on a VM costs as much
+    // as the sweeps themselves.
+    constexpr int kGroupsPerBatch = 8;
+    const int planesPerGroup = paired ? 2 : 1;
+    const size_t plane = size_t(w) * h;
+    // Uninitialised: the sweeps write every slope of the groups they run.
+    std::unique_ptr<float[]> slopes(
+        new float[size_t(std::min(groups, kGroupsPerBatch)) * planesPerGroup * plane]);
+    for (int g0 = 0; g0 < groups; g0 += kGroupsPerBatch) {
+        const int g1 = std::min(groups, g0 + kGroupsPerBatch);
+        // Azimuth a's plane in the batch buffer: group-major, forward sector of a pair first.
+        auto slot = [&](int a) {
+            return paired ? (a % (n / 2) - g0) * 2 + (a >= n / 2 ? 1 : 0) : a - g0;
         };
-        for (int y = y0; y < y1; ++y) {
-            std::fill(acc.begin(), acc.end(), 0.0f);
-            for (int k = 0; k < groups; ++k) {
-                tableCoordinates(slopes.get() + size_t(k) * plane + size_t(y) * w,
-                                 indexA.data(), fracA.data());
-                const float* wc = weightCos[k].data();
-                const float* ws = weightSin[k].data();
-                if (paired) {
-                    tableCoordinates(slopes.get() + size_t(k + n / 2) * plane + size_t(y) * w,
-                                     indexB.data(), fracB.data());
-                    for (int x = 0; x < w; ++x) {
-                        const float* a0 = table + size_t(indexA[x]) * 16;
-                        const float* b0 = table + size_t(indexB[x]) * 16;
-                        const float fa = fracA[x], fb = fracB[x];
-                        float* c = acc.data() + size_t(x) * 32;
-                        for (int q = 0; q < 16; ++q) {
-                            const float ta = a0[q] + fa * (a0[16 + q] - a0[q]);
-                            const float tb = b0[q] + fb * (b0[16 + q] - b0[q]);
-                            const float t = ta + pairSign[q] * tb;
-                            c[q] += wc[q] * t;
-                            c[16 + q] += ws[q] * t;
-                        }
-                    }
-                } else {
-                    for (int x = 0; x < w; ++x) {
-                        const float* a0 = table + size_t(indexA[x]) * 16;
-                        const float fa = fracA[x];
-                        float* c = acc.data() + size_t(x) * 32;
-                        for (int q = 0; q < 16; ++q) {
-                            const float t = a0[q] + fa * (a0[16 + q] - a0[q]);
-                            c[q] += wc[q] * t;
-                            c[16 + q] += ws[q] * t;
-                        }
-                    }
+        sweepTasksInto(hf, hfT, w, h, tasks, g0, g1, slot, slopes.get(), cancel);
+        // Per row: sector groups outer, texels inner, so each sector's slopes stream
+        // sequentially and the row's accumulators stay in cache.
+        parallelForRows(h, [&](int y0, int y1) {
+            std::vector<float> acc(size_t(w) * 32);
+            std::vector<int> indexA(w), indexB(w);
+            std::vector<float> fracA(w), fracB(w);
+            // Table position of sin(horizon elevation) = slope / √(1 + slope²); vectorises.
+            auto tableCoordinates = [&](const float* slope, int* index, float* frac) {
+                for (int x = 0; x < w; ++x) {
+                    const float u =
+                        slope[x] / std::sqrt(1.0f + slope[x] * slope[x]) * (kTableSize - 1);
+                    const int i = std::min(int(u), kTableSize - 2);
+                    index[x] = i;
+                    frac[x] = u - float(i);
+                }
+            };
+            for (int y = y0; y < y1; ++y) {
+                std::fill(acc.begin(), acc.end(), 0.0f);
+                for (int k = g0; k < g1; ++k) {
+                    const float* planeA = slopes.get() + size_t(k - g0) * planesPerGroup * plane;
+                    tableCoordinates(planeA + size_t(y) * w, indexA.data(), fracA.data());
+                    const float* wc = weightCos[k].data();
+                    const float* ws = weightSin[k].data();
+                    if (paired)
+                        tableCoordinates(planeA + plane + size_t(y) * w, indexB.data(),
+                                         fracB.data());
+                    accumulateSectorRow(table, w, indexA.data(), fracA.data(),
+                                        paired ? indexB.data() : nullptr, fracB.data(),
+                                        pairSign, wc, ws, acc.data());
+                }
+                // The first batch writes the SH planes, later ones add to them (in batch
+                // order, so the sums are the same for any thread count).
+                const bool first = g0 == 0;
+                auto emit = [&](int channel, int lane) {
+                    float* dst = out.row(channel, y);
+                    if (first)
+                        for (int x = 0; x < w; ++x) dst[x] = acc[size_t(x) * 32 + lane];
+                    else
+                        for (int x = 0; x < w; ++x) dst[x] += acc[size_t(x) * 32 + lane];
+                };
+                for (int q = 0; q < kPolarPairs; ++q) {
+                    const int l = pairL[q], m = pairM[q];
+                    emit(4 + l * (l + 1) + m, q);
+                    if (m > 0) emit(4 + l * (l + 1) - m, 16 + q);
                 }
             }
-            for (int q = 0; q < kPolarPairs; ++q) {
-                int l = pairL[q], m = pairM[q];
-                float* dstCos = out.row(4 + l * (l + 1) + m, y);
-                for (int x = 0; x < w; ++x) dstCos[x] = acc[size_t(x) * 32 + q];
-                if (m > 0) {
-                    float* dstSin = out.row(4 + l * (l + 1) - m, y);
-                    for (int x = 0; x < w; ++x) dstSin[x] = acc[size_t(x) * 32 + 16 + q];
-                }
-            }
-        }
-    }, cancel, 4);
-    if (progress) progress(1.0f);
+        }, cancel, 4);
+        if (progress) progress(0.05f + 0.95f * float(g1) / float(groups));
+    }
     return out;
 }
 
