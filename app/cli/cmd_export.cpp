@@ -1,15 +1,12 @@
 // `mesograph-cli export`: a graph output for renderers without BTF support (baked maps + a
 // MaterialX document) or as BTF files (a Bonn-style image set, the native .mgbtf).
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 
 #include "cli_common.h"
 #include "graph/parallel.h"
-#include "nodes/btf/btf_file.h"
-#include "nodes/export/bake_maps.h"
 #include "nodes/export/bonn_export.h"
-#include "nodes/export/materialx.h"
+#include "nodes/export/export_value.h"
 
 namespace mg::cli {
 
@@ -105,55 +102,24 @@ ExportOptions parseOptions(const std::vector<std::string>& args) {
     return o;
 }
 
-double msSince(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 int runExport(const std::vector<std::string>& args) {
     const ExportOptions o = parseOptions(args);
     if (o.threads) setThreadCount(int(*o.threads));
     PortType type = PortType::Image;
     const DataPtr value = evaluateGraphOutput(o.graphPath, o.output, o.sets, &type);
-    if (type != PortType::Image && type != PortType::Btf)
-        throw Error("--output " + o.output + " is a " + std::string(portTypeName(type)) +
-                    " output; export takes Image and Btf outputs");
-    if (type == PortType::Image && (!o.bonnDir.empty() || !o.mgbtfFile.empty()))
-        throw Error("--output " + o.output + " is an Image: --bonn and --mgbtf need a Btf output");
-    const std::string name = o.name.empty() ? o.output.substr(0, o.output.find('.')) : o.name;
-
-    if (!o.materialxDir.empty()) {
-        const auto t0 = std::chrono::steady_clock::now();
-        BakedMaps maps;
-        if (type == PortType::Btf) {
-            BakeParams p;
-            p.size = o.size;
-            maps = bakeBtfMaps(static_cast<const Btf&>(*value), p);
-        } else {
-            maps = bakeHeightfieldMaps(static_cast<const Image&>(*value), o.bump, o.size);
-        }
-        MaterialxExportOptions mx;
-        mx.name = name;
-        const MaterialxExport written = writeMaterialx(maps, o.materialxDir, mx);
-        std::cout << "materialx " << written.document.string() << " (" << written.files.size() - 1
-                  << " maps, " << maps.height.width() << "x" << maps.height.height() << ", "
-                  << msSince(t0) << " ms)\n";
-    }
-    if (!o.bonnDir.empty()) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const BonnExportResult r =
-            exportBonnImageSet(static_cast<const Btf&>(*value), o.bonnDir, o.encoding);
-        std::cout << "bonn " << o.bonnDir << " (" << r.images << " images, " << msSince(t0)
-                  << " ms)\n";
-        if (r.clippedValues)
-            printWarning(std::to_string(r.clippedValues) +
-                         " values outside [0, 1] were clamped (use --bonn-encoding exr to keep "
-                         "them)");
-    }
-    if (!o.mgbtfFile.empty()) {
-        const auto t0 = std::chrono::steady_clock::now();
-        writeMgbtf(o.mgbtfFile, static_cast<const Btf&>(*value));
-        std::cout << "mgbtf " << o.mgbtfFile << " (" << msSince(t0) << " ms)\n";
-    }
+    ExportRequest request;
+    request.materialxDir = o.materialxDir;
+    request.bonnDir = o.bonnDir;
+    request.mgbtfFile = o.mgbtfFile;
+    request.name = o.name.empty() ? o.output.substr(0, o.output.find('.')) : o.name;
+    request.size = o.size;
+    request.bump = o.bump;
+    request.encoding = o.encoding;
+    const ExportSummary summary = exportGraphValue(*value, type, "--output " + o.output, request);
+    for (const std::string& line : summary.written) std::cout << line << "\n";
+    for (const std::string& warning : summary.warnings)
+        printWarning(warning);
     return kExitOk;
 }
 

@@ -19,6 +19,7 @@
 #include "nodes/btf/import_image_set.h"
 #include "nodes/export/bake_maps.h"
 #include "nodes/export/bonn_export.h"
+#include "nodes/export/export_value.h"
 #include "nodes/export/materialx.h"
 #include "nodes/io/image_file.h"
 #include "nodes/register_all.h"
@@ -285,6 +286,48 @@ private slots:
         } catch (const Error& e) {
             QVERIFY2(QString(e.what()).contains("round to"), e.what());
         }
+    }
+
+    void exportGraphValueWritesEveryTargetAndRefusesMismatches() {
+        QTemporaryDir tmp;
+        const fs::path root = tmp.path().toStdString();
+        BtfData btf(4, 4, smallSampling(), smallSampling());
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < 4; ++x)
+                for (int l = 0; l < 13; ++l)
+                    for (int v = 0; v < 13; ++v) btf.set(x, y, l, v, glm::vec3(0.1f + 0.01f * x));
+        ExportRequest all;
+        all.materialxDir = root / "mx";
+        all.bonnDir = root / "bonn";
+        all.mgbtfFile = root / "out.mgbtf";
+        all.name = "leather";
+        const ExportSummary summary = exportGraphValue(btf, PortType::Btf, "node 'b'", all);
+        QCOMPARE(int(summary.written.size()), 3);
+        QVERIFY(fs::exists(root / "mx" / "leather.mtlx"));
+        QCOMPARE(int(scanImageSet(root / "bonn").files.size()), 13 * 13);
+        QCOMPARE(hashBtfContent(*openMgbtf(root / "out.mgbtf")), hashBtfContent(btf));
+        QVERIFY(summary.warnings.empty());
+
+        // A heightfield bakes to MaterialX only; the BTF targets and other types are refused
+        // with the output named, and nothing is written for them.
+        Image height = Image::single(8, 8, "height");
+        ExportRequest heightOnly;
+        heightOnly.materialxDir = root / "mx_height";
+        QCOMPARE(int(exportGraphValue(height, PortType::Image, "h", heightOnly).written.size()),
+                 1);
+        ExportRequest bonn;
+        bonn.bonnDir = root / "refused";
+        try {
+            exportGraphValue(height, PortType::Image, "node 'crack'", bonn);
+            QFAIL("expected an error");
+        } catch (const Error& e) {
+            QVERIFY2(QString(e.what()).contains("node 'crack'") &&
+                         QString(e.what()).contains("need a Btf"),
+                     e.what());
+        }
+        QVERIFY(!fs::exists(root / "refused"));
+        QVERIFY_THROWS_EXCEPTION(Error, exportGraphValue(height, PortType::SiteSet, "s", all));
+        QVERIFY_THROWS_EXCEPTION(Error, exportGraphValue(btf, PortType::Btf, "b", {}));
     }
 
     void bakeMapsNodeIsRegistered() {
