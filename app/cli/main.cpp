@@ -23,6 +23,7 @@ extern const Command kBtfCommand;    // cmd_btf.cpp
 extern const Command kDbCommand;     // cmd_db.cpp
 extern const Command kRenderCommand;  // cmd_render.cpp
 extern const Command kExportCommand;  // cmd_export.cpp
+extern const Command kSynthCommand;   // cmd_synth.cpp
 
 namespace {
 
@@ -34,6 +35,7 @@ const Command* const kCommands[] = {
     &kDbCommand,
     &kRenderCommand,
     &kExportCommand,
+    &kSynthCommand,
 };
 
 const Command* findCommand(const std::string& name) {

@@ -1,9 +1,77 @@
+// Node bindings of the render family: render.height (shaded heightfield preview) and render.btf
+// (a BTF under a point light and a view direction, or a contact sheet of several). The
+// algorithms live in shade_height.h and render_btf.h.
 #include "nodes/register_all.h"
+#include "nodes/render/render_btf.h"
 #include "nodes/render/shade_height.h"
 
 namespace mg {
 
-void registerRenderNodes(NodeRegistry& registry) {
+namespace {
+
+NodeDef renderBtfNode() {
+    NodeDef d;
+    d.type = "render.btf";
+    d.label = "Render BTF";
+    d.category = "Render";
+    d.description =
+        "Renders any BTF (loaded, acquired, synthesized, blended) seen along one view direction "
+        "under one distant point light, with the BTF's barycentric angular interpolation "
+        "(3 light × 3 view sampled directions). Contact-sheet modes tile several renders into "
+        "one image with thin separators: 4 view elevations (0, 30, 45, 60°) or 6 light "
+        "azimuths (the light φ + 0, 60, …, 300°).";
+    d.inputs = {{"btf", PortType::Btf, false, "the BTF to render"}};
+    d.outputs = {{"image", PortType::Image, false, "linear RGB (R, G, B)"}};
+    d.params = {
+        ParamSpec::enumParam("mode", {"single", "view_elevations", "light_azimuths"}, "single")
+            .withLabel("Mode")
+            .describe("single: one render; view_elevations: 4×1 sheet, view θ = 0/30/45/60°; "
+                      "light_azimuths: 3×2 sheet, light φ + 0/60/…/300°"),
+        ParamSpec::floatParam("light_theta", 30.0, 0.0, 90.0).withHint(UiHint::Angle)
+            .withLabel("Light θ").describe("light angle from the surface normal, degrees"),
+        ParamSpec::floatParam("light_phi", 0.0, -360.0, 360.0).withHint(UiHint::Angle)
+            .withLabel("Light φ").describe("light azimuth from +u towards +v, degrees"),
+        ParamSpec::floatParam("view_theta", 0.0, 0.0, 90.0).withHint(UiHint::Angle)
+            .withLabel("View θ").describe("view angle from the surface normal, degrees"),
+        ParamSpec::floatParam("view_phi", 0.0, -360.0, 360.0).withHint(UiHint::Angle)
+            .withLabel("View φ").describe("view azimuth from +u towards +v, degrees"),
+        ParamSpec::floatParam("intensity", 3.14159265, 0.0, 1000.0).soft(0.0, 10.0)
+            .withLabel("Intensity")
+            .describe("irradiance of the light; π (default) renders a white Lambertian surface "
+                      "facing the light as 1"),
+        ParamSpec::floatParam("exposure", 0.0, -20.0, 20.0).soft(-4.0, 4.0)
+            .withHint(UiHint::Slider).withLabel("Exposure").describe("stops: × 2^exposure"),
+        ParamSpec::intParam("separator", 2, 0, 64).withLabel("Separator")
+            .describe("contact sheets: width in pixels of the white lines between cells"),
+    };
+    d.compute = [](ComputeContext& ctx) {
+        auto btf = ctx.require<Btf>("btf");
+        BtfRenderDirections dirs;
+        dirs.lightTheta = float(ctx.getFloat("light_theta"));
+        dirs.lightPhi = float(ctx.getFloat("light_phi"));
+        dirs.viewTheta = float(ctx.getFloat("view_theta"));
+        dirs.viewPhi = float(ctx.getFloat("view_phi"));
+        BtfRenderSettings settings;
+        settings.intensity = float(ctx.getFloat("intensity"));
+        settings.exposure = float(ctx.getFloat("exposure"));
+        const std::string& mode = ctx.getString("mode");
+        Image image;
+        if (mode == "single") {
+            image = renderBtf(*btf, dirs, settings, &ctx.cancelToken());
+        } else {
+            const auto sheet = mode == "view_elevations" ? BtfContactSheet::ViewElevations
+                                                         : BtfContactSheet::LightAzimuths;
+            image = renderBtfContactSheet(*btf, contactSheetLayout(sheet, dirs), settings,
+                                          int(ctx.getInt("separator")), 1.0f,
+                                          &ctx.cancelToken(),
+                                          [&ctx](float f) { ctx.progress(f); });
+        }
+        ctx.setOutput("image", std::make_shared<const Image>(std::move(image)));
+    };
+    return d;
+}
+
+NodeDef shadeHeightNode() {
     NodeDef d;
     d.type = "render.height";
     d.label = "Shade Heightfield";
@@ -35,7 +103,14 @@ void registerRenderNodes(NodeRegistry& registry) {
         auto image = shadeHeight(*ctx.require<Image>("height"), s, &ctx.cancelToken());
         ctx.setOutput("image", std::make_shared<const Image>(std::move(image)));
     };
-    registry.add(d);
+    return d;
+}
+
+}  // namespace
+
+void registerRenderNodes(NodeRegistry& registry) {
+    registry.add(shadeHeightNode());
+    registry.add(renderBtfNode());
 }
 
 }  // namespace mg
