@@ -24,6 +24,7 @@ extern const Command kDbCommand;     // cmd_db.cpp
 extern const Command kRenderCommand;  // cmd_render.cpp
 extern const Command kExportCommand;  // cmd_export.cpp
 extern const Command kSynthCommand;   // cmd_synth.cpp
+extern const Command kExperimentCommand;  // cmd_experiment.cpp
 
 namespace {
 
@@ -36,6 +37,7 @@ const Command* const kCommands[] = {
     &kRenderCommand,
     &kExportCommand,
     &kSynthCommand,
+    &kExperimentCommand,
 };
 
 const Command* findCommand(const std::string& name) {
