@@ -32,6 +32,13 @@ struct SiteGeometry {
     std::vector<int> firstSegment;  // per site, plus one end marker
     std::vector<float> cogX, cogY;  // centres of gravity (texels, in [0, size))
     std::vector<float> depth;       // Site::depth
+    // Presence p = clamp(depth, 0, 1) (morphing fades sites in and out through their depth) and
+    // the multiplicative weight w = p / max p of the weighted Voronoi diagram: a site's cell is
+    // where d_s / w_s is least. Sites of weight 1 are "full", the others "weak".
+    std::vector<float> presence, weight;
+    std::vector<int> siteIndex;  // index into the SiteSet (sites of presence 0 are left out)
+    int weakCount = 0;
+    bool full(int s) const { return weight[s] == 1.0f; }
 };
 
 struct SitePoint {
@@ -68,19 +75,30 @@ SiteGeometry buildGeometry(const SiteSet& sites, int size, bool pointSites) {
     g.invSize = 1.0f / float(size);
     const float scale = float(size);
     g.firstSegment.reserve(sites.size() + 1);
-    for (const Site& site : sites.sites()) {
+    float maxPresence = 0.0f;
+    for (const Site& site : sites.sites()) maxPresence = std::max(maxPresence, site.depth);
+    maxPresence = std::min(maxPresence, 1.0f);
+    for (size_t index = 0; index < sites.size(); ++index) {
+        const Site& site = sites.sites()[index];
         if (site.vertices.empty())
             throw Error("site " + std::to_string(site.id) + " has no vertices");
         for (const glm::vec2& v : site.vertices)
             if (!std::isfinite(v.x) || !std::isfinite(v.y))
                 throw Error("site " + std::to_string(site.id) + " has a non-finite vertex");
+        // A site of depth 0 leaves the pattern exactly as if it were absent (also NaN).
+        const float presence = std::min(site.depth, 1.0f);
+        if (!(presence > 0.0f)) continue;
+        g.presence.push_back(presence);
+        g.weight.push_back(presence == maxPresence ? 1.0f : presence / maxPresence);
+        g.weakCount += presence == maxPresence ? 0 : 1;
+        g.siteIndex.push_back(int(index));
         // Shift the site so its first vertex lies in the tile: offsets then stay small.
         const glm::vec2 shift(-std::floor(site.vertices[0].x), -std::floor(site.vertices[0].y));
         const glm::vec2 cog = site.centroid();
         g.firstSegment.push_back(int(g.segments.size()));
         g.cogX.push_back(cog.x * scale);
         g.cogY.push_back(cog.y * scale);
-        g.depth.push_back(std::max(0.0f, site.depth));
+        g.depth.push_back(site.depth);
         auto addPoint = [&](glm::vec2 p) {
             g.segments.push_back({p.x * scale, p.y * scale, 0.0f, 0.0f, 0.0f});
         };
@@ -110,6 +128,7 @@ void rasteriseSites(const SiteGeometry& g, std::vector<int32_t>& seedSite) {
         return distanceToSite(g, s, float(tx) + 0.5f, float(ty) + 0.5f).d2;
     };
     for (int s = 0; s < sites; ++s) {
+        if (!g.full(s)) continue;  // weak sites are grown into the cells afterwards
         int lastTexel = -1;
         for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
             const Segment& seg = g.segments[k];
@@ -210,11 +229,64 @@ void refineLabels(const SiteGeometry& g, const std::vector<int32_t>& approx,
         cancel);
 }
 
+// Weak sites join the exact diagram of the full ones one at a time, heaviest first. The region
+// a site s wins against sites at least as heavy is star-shaped along the segments to its
+// nearest points, and g = d_s / w_s − (current best d / w) is 2 / w_s-Lipschitz, so an
+// 8-connected flood from the texels s passes through, continued wherever g < √2 / w_s, reaches
+// every texel centre s wins: the labels are those of the weighted diagram, exactly.
+void growWeakSites(const SiteGeometry& g, std::vector<int32_t>& label,
+                   std::vector<int32_t>& visited, const CancelToken* cancel) {
+    if (!g.weakCount) return;
+    const int n = g.size;
+    const int sites = int(g.firstSegment.size()) - 1;
+    std::vector<int> order;
+    for (int s = 0; s < sites; ++s)
+        if (!g.full(s)) order.push_back(s);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return g.weight[a] > g.weight[b]; });
+    visited.assign(size_t(n) * n, -1);
+    std::vector<int32_t> queue;
+    auto weighted = [&](int s, int x, int y) {
+        return std::sqrt(distanceToSite(g, s, float(x) + 0.5f, float(y) + 0.5f).d2) / g.weight[s];
+    };
+    for (const int s : order) {
+        if (cancel) cancel->checkCancelled();
+        const float slack = 1.4143f / g.weight[s];
+        queue.clear();
+        auto visit = [&](int x, int y) {
+            const size_t texel = size_t(y) * n + x;
+            if (visited[texel] == s) return;
+            visited[texel] = s;
+            const int owner = label[texel];
+            const float mine = weighted(s, x, y), theirs = weighted(owner, x, y);
+            if (mine < theirs || (mine == theirs && s < owner)) label[texel] = s;
+            if (mine - theirs < slack) queue.push_back(int32_t(texel));
+        };
+        for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
+            const Segment& seg = g.segments[k];
+            const float length = 2.0f * std::sqrt(seg.hx * seg.hx + seg.hy * seg.hy);
+            const int steps = int(std::ceil(length * 4.0f));
+            for (int i = 0; i <= steps; ++i) {
+                const float t = steps ? 2.0f * float(i) / float(steps) - 1.0f : 0.0f;
+                visit(wrapIndex(int(std::floor(seg.mx + t * seg.hx)), n),
+                      wrapIndex(int(std::floor(seg.my + t * seg.hy)), n));
+            }
+        }
+        for (size_t head = 0; head < queue.size(); ++head) {
+            const int y = int(queue[head] / n), x = int(queue[head] % n);
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    if (dx || dy) visit(wrapNear(x + dx, n), wrapNear(y + dy, n));
+        }
+    }
+}
+
 // A sample of the Voronoi border on a texel edge where the label changes, stored in the texel
 // the edge starts from (right and down edges).
 struct Crossing {
     float rx, ry;  // position relative to the owning texel's centre
     float depthFactor;
+    float strength;  // min(weight) of the two sites: 1 for a "full" crack
 };
 // Within this distance (texels) the distance is taken to the border polyline through the
 // samples; beyond it the nearest sample is as good (error below gap² / 8d ≈ 0.1 texel).
@@ -225,7 +297,7 @@ constexpr float kPolylineRefineDistance = 3.0f;
 // to their mean. Coordinates relative to the square's top-left texel centre.
 struct BorderSegment {
     float ax, ay, bx, by;
-    float depthFactor;
+    float depthFactor, strength;
 };
 struct BorderPolyline {
     std::vector<std::vector<BorderSegment>> rows;  // per square row
@@ -239,9 +311,10 @@ struct CrossingTable {
     std::vector<float> rightOffset, downOffset;  // per texel: edge parameter in [0,1], or NaN
 };
 
-// f = d_A − d_B: negative on A's side of their border.
+// f = d_A / w_A − d_B / w_B: negative on A's side of their border.
 inline float borderFunction(const SiteGeometry& g, int a, int b, float px, float py) {
-    return std::sqrt(distanceToSite(g, a, px, py).d2) - std::sqrt(distanceToSite(g, b, px, py).d2);
+    return std::sqrt(distanceToSite(g, a, px, py).d2) / g.weight[a] -
+           std::sqrt(distanceToSite(g, b, px, py).d2) / g.weight[b];
 }
 
 }  // namespace
@@ -277,6 +350,7 @@ Crossing makeCrossing(const SiteGeometry& g, int a, int b, float px, float py, f
     const float dy = wrapDelta(g.cogY[b] - g.cogY[a], size, g.invSize);
     c.depthFactor = crackDepthFactor(std::sqrt(dx * dx + dy * dy), meanSpacing, depthVariation,
                                      g.depth[a], g.depth[b]);
+    c.strength = std::min(g.weight[a], g.weight[b]);
     return c;
 }
 
@@ -310,13 +384,13 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label, flo
                         table.right[texel] = int32_t(list.size());
                         list.push_back(makeCrossing(g, a, right, px, py, 1.0f, 0.0f, meanSpacing,
                                                     depthVariation));
-                        table.rightOffset[texel] = list.back().rx;
+                        if (list.back().strength == 1.0f) table.rightOffset[texel] = list.back().rx;
                     }
                     if (down != a) {
                         table.down[texel] = int32_t(list.size());
                         list.push_back(makeCrossing(g, a, down, px, py, 0.0f, 1.0f, meanSpacing,
                                                     depthVariation));
-                        table.downOffset[texel] = list.back().ry;
+                        if (list.back().strength == 1.0f) table.downOffset[texel] = list.back().ry;
                     }
                 }
             }
@@ -340,7 +414,7 @@ void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& bord
                     const int x2 = x + 1 < n ? x + 1 : 0;
                     const size_t tl = size_t(y) * n + x, tr = size_t(y) * n + x2;
                     const size_t bl = size_t(y2) * n + x;
-                    float px[4], py[4], pf[4];
+                    float px[4], py[4], pf[4], ps[4];
                     int k = 0;
                     auto add = [&](const std::vector<Crossing>& row, int32_t index, float ox,
                                    float oy) {
@@ -348,6 +422,7 @@ void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& bord
                         const Crossing& c = row[index];
                         px[k] = ox + c.rx;
                         py[k] = oy + c.ry;
+                        ps[k] = c.strength;
                         pf[k++] = c.depthFactor;
                     };
                     add(table.rows[y], table.right[tl], 0.0f, 0.0f);   // top edge
@@ -358,7 +433,8 @@ void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& bord
                     if (k < 2) continue;
                     border.first[tl] = int32_t(list.size());
                     if (k == 2) {
-                        list.push_back({px[0], py[0], px[1], py[1], 0.5f * (pf[0] + pf[1])});
+                        list.push_back({px[0], py[0], px[1], py[1], 0.5f * (pf[0] + pf[1]),
+                                        std::min(ps[0], ps[1])});
                         border.count[tl] = 1;
                         continue;
                     }
@@ -366,7 +442,8 @@ void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& bord
                     for (int i = 0; i < k; ++i) jx += px[i], jy += py[i];
                     jx /= float(k);
                     jy /= float(k);
-                    for (int i = 0; i < k; ++i) list.push_back({px[i], py[i], jx, jy, pf[i]});
+                    for (int i = 0; i < k; ++i)
+                        list.push_back({px[i], py[i], jx, jy, pf[i], ps[i]});
                     border.count[tl] = uint8_t(k);
                 }
             }
@@ -427,6 +504,7 @@ void borderDistance(int n, const CrossingTable& table, std::vector<float>& dista
                                 // Texel centre relative to the square's origin.
                                 const float px = -float(ox + i), py = -float(oy + j);
                                 for (int k = 0; k < count; ++k) {
+                                    if (seg[k].strength != 1.0f) continue;  // weak: see below
                                     const float ex = seg[k].bx - seg[k].ax, ey = seg[k].by - seg[k].ay;
                                     const float wx = px - seg[k].ax, wy = py - seg[k].ay;
                                     const float len2 = ex * ex + ey * ey;
@@ -450,6 +528,112 @@ void borderDistance(int n, const CrossingTable& table, std::vector<float>& dista
             }
         },
         cancel);
+}
+
+// The cracks of weak sites (strength σ < 1, morphing fades them in) are not part of the
+// transform above: a faint crack must not hide a full one behind it. Their contribution is
+// accumulated per texel near them, exactly, and combined with the full cracks' by the profile
+// pass: dome min(dome(d), dome(d_w) + (1 − σ)(1 − dome(d_w))), crack depth the deepest.
+struct WeakTexel {
+    float dome = 1.0f, crack = 0.0f, distance = kInf, mask = 0.0f, occlusion = 1.0f;
+};
+struct ProfileShape {
+    float halfWidth, depth, bulge, domeRadius, kappa;
+    float dome(float d) const {
+        const float t = std::min(d / domeRadius, 1.0f);
+        return 1.0f - (1.0f - t) * (1.0f - t);
+    }
+    float profile(float u) const {
+        constexpr float ln2 = 0.69314718f;
+        return kappa == 2.0f ? std::exp(-ln2 * u * u) : std::exp(-ln2 * std::pow(u, kappa));
+    }
+    float bottom(float f) const {  // sky seen from the groove bottom, see the profile pass
+        const float aspect = depth * std::sqrt(f);
+        return 1.0f / std::sqrt(1.0f + aspect * aspect);
+    }
+};
+
+void weakCracks(int n, const BorderPolyline& border, const ProfileShape& shape,
+                std::vector<WeakTexel>& weak, const CancelToken* cancel) {
+    struct Weak {
+        float ax, ay, bx, by;            // absolute texel-centre coordinates
+        float factor, strength, h, bottom;
+        float reach, profileReach;       // texels: dome radius or profile tail, profile tail
+    };
+    const float tail = std::pow(30.0f / 0.69314718f, 1.0f / shape.kappa);  // P < e^−30 beyond
+    std::vector<Weak> segments;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const size_t q = size_t(y) * n + x;
+            for (int k = 0; k < border.count[q]; ++k) {
+                const BorderSegment& b = border.rows[y][border.first[q] + k];
+                if (b.strength == 1.0f) continue;
+                const float f = std::max(0.0f, b.depthFactor);
+                const float h = std::max(1e-3f, shape.halfWidth * std::sqrt(f));
+                segments.push_back({float(x) + 0.5f + b.ax, float(y) + 0.5f + b.ay,
+                                    float(x) + 0.5f + b.bx, float(y) + 0.5f + b.by, f, b.strength,
+                                    h, shape.bottom(f),
+                                    std::min(std::max(shape.domeRadius, h * tail), 0.5f * n),
+                                    h * tail});
+            }
+        }
+    weak.assign(size_t(n) * n, WeakTexel{});
+    if (segments.empty()) return;
+    // Segments per band of kBand rows they reach (wrapped), so a row chunk visits only its own.
+    constexpr int kBand = 16;
+    const int bands = (n + kBand - 1) / kBand;
+    std::vector<std::vector<int>> byBand(static_cast<size_t>(bands));
+    for (int i = 0; i < int(segments.size()); ++i) {
+        const Weak& w = segments[size_t(i)];
+        const int lo = int(std::floor(std::min(w.ay, w.by) - w.reach));
+        const int hi = std::min(lo + n - 1, int(std::ceil(std::max(w.ay, w.by) + w.reach)));
+        const int first = int(std::floor(float(lo) / kBand));
+        const int last = int(std::floor(float(hi) / kBand));
+        for (int band = first; band <= last && band < first + bands; ++band)
+            byBand[size_t(wrapIndex(band, bands))].push_back(i);
+    }
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y) {
+                WeakTexel* row = weak.data() + size_t(y) * n;
+                for (const int i : byBand[size_t(y / kBand)]) {
+                    const Weak& w = segments[size_t(i)];
+                    // The row's unwrapped position nearest the segment, then the circle's span.
+                    const float ymin = std::min(w.ay, w.by), ymax = std::max(w.ay, w.by);
+                    float yc = float(y) + 0.5f;
+                    yc += float(n) * std::round((0.5f * (ymin + ymax) - yc) / float(n));
+                    const float gap = std::max({0.0f, ymin - yc, yc - ymax});
+                    if (gap > w.reach) continue;
+                    const float span = std::sqrt(w.reach * w.reach - gap * gap);
+                    const int xlo = int(std::floor(std::min(w.ax, w.bx) - span - 0.5f));
+                    const int xhi =
+                        std::min(xlo + n - 1, int(std::ceil(std::max(w.ax, w.bx) + span)));
+                    const float ex = w.bx - w.ax, ey = w.by - w.ay;
+                    const float len2 = ex * ex + ey * ey;
+                    const float wy = yc - w.ay;
+                    for (int xx = xlo; xx <= xhi; ++xx) {
+                        const float wx = float(xx) + 0.5f - w.ax;
+                        const float t =
+                            len2 > 0.0f ? std::clamp((wx * ex + wy * ey) / len2, 0.0f, 1.0f) : 0.0f;
+                        const float dx = wx - t * ex, dy = wy - t * ey;
+                        const float d = std::sqrt(dx * dx + dy * dy);
+                        if (d > w.reach) continue;
+                        WeakTexel& o = row[wrapIndex(xx, n)];
+                        const float dome = shape.dome(d);
+                        o.dome = std::min(o.dome, dome + (1.0f - w.strength) * (1.0f - dome));
+                        o.distance = std::min(o.distance, d);
+                        if (d > w.profileReach) continue;
+                        const float profile = shape.profile(d / w.h);
+                        o.crack = std::max(o.crack, w.factor * profile);
+                        if (w.factor > 0.0f)
+                            o.mask = std::max(o.mask, std::clamp(w.h - d + 0.5f, 0.0f, 1.0f));
+                        o.occlusion = std::min(o.occlusion, 1.0f - (1.0f - w.bottom) * profile);
+                    }
+                }
+            }
+        },
+        cancel, kBand);
 }
 
 // Separable box blur with wrap-around, radius r, in place (makes the per-crack depth factor
@@ -511,6 +695,8 @@ struct CrackScratch {
     CrossingTable crossings;
     BorderScratch border;
     std::vector<float> distance, factor, blurTmp;
+    std::vector<int32_t> visited;
+    std::vector<WeakTexel> weak;
 };
 
 class ScratchPool {
@@ -541,15 +727,28 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
     const int n = params.resolution;
     if (n < 8) throw Error("resolution must be at least 8 (got " + std::to_string(n) + ")");
     const SiteGeometry g = buildGeometry(sites, n, params.pointSites);
-    const int siteCount = int(sites.size());
+    const int siteCount = int(g.presence.size());  // sites present (depth > 0)
 
-    const float meanSpacing = float(n) / std::sqrt(float(std::max(siteCount, 1)));
+    // Sites count by their presence, so that the spacing (and with it every length of the
+    // pattern) changes continuously while morphing fades sites in and out.
+    float presentSites = 0.0f;
+    for (float p : g.presence) presentSites += p;
+    const float meanSpacing = float(n) / std::sqrt(std::max(presentSites, 1.0f));
     const float halfWidth = std::max(0.0f, params.crackWidth) * meanSpacing * 0.5f;  // h0
     const float domeRadius = 0.5f * meanSpacing;
 
-    CrackMaps maps{Image::single(n, n, "height"), Image::single(n, n, "cell_id", -1.0f),
-                   Image::single(n, n, "distance", float(n)), Image::single(n, n, "mask"),
-                   Image::single(n, n, "occlusion", 1.0f)};
+    // The outputs are fresh memory: first touching it (page faults) costs as much as a pass of
+    // the algorithm on the target VMs, so the five images are created concurrently.
+    CrackMaps maps;
+    {
+        Image* outputs[] = {&maps.height, &maps.cellId, &maps.crackDistance, &maps.crackMask,
+                            &maps.occlusion};
+        const char* names[] = {"height", "cell_id", "distance", "mask", "occlusion"};
+        const float fills[] = {0.0f, -1.0f, float(n), 0.0f, 1.0f};
+        parallelFor(0, 5, 1, [&](int64_t i0, int64_t i1) {
+            for (int64_t i = i0; i < i1; ++i) *outputs[i] = Image::single(n, n, names[i], fills[i]);
+        });
+    }
     if (siteCount == 0) {
         std::fill_n(maps.height.channel(0), maps.height.pixelCount(), params.bulge * halfWidth);
         return maps;
@@ -561,7 +760,7 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
         ~Release() { scratchPool().release(std::move(s)); }
     } release{scratch};
     auto& [seedSite, nearestSeed, label, transformRows, isSeed, rowUniform, crossings, border,
-           distance, factor, blurTmp] = *scratch;
+           distance, factor, blurTmp, visited, weak] = *scratch;
 
     // 1. Nearest site per texel: rasterised seeds → labelled distance transform → exact.
     rasteriseSites(g, seedSite);
@@ -576,6 +775,7 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
         },
         cancel);
     refineLabels(g, nearestSeed, label, rowUniform, cancel);
+    growWeakSites(g, label, visited, cancel);
 
     // 2. Border samples on label-changing texel edges, then distance to them.
     findCrossings(g, label, meanSpacing, params.depthVariation, crossings, cancel);
@@ -587,8 +787,12 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
     const bool gaussian = std::abs(kappa - 2.0f) < 1e-6f;
     const float ln2 = std::log(2.0f);
     const float depth = std::max(0.0f, params.depth);
+    const bool anyWeak = g.weakCount > 0;
+    if (anyWeak)
+        weakCracks(n, border.border, {halfWidth, depth, params.bulge, domeRadius,
+                                         gaussian ? 2.0f : kappa}, weak, cancel);
     std::vector<float> siteIdValue(siteCount);
-    for (int s = 0; s < siteCount; ++s) siteIdValue[s] = float(sites.sites()[s].id);
+    for (int s = 0; s < siteCount; ++s) siteIdValue[s] = float(sites.sites()[g.siteIndex[s]].id);
     parallelForRows(
         n,
         [&](int y0, int y1) {
@@ -601,17 +805,27 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
                                                : std::exp(-ln2 * std::pow(u, kappa));
                 const float t = std::min(d / domeRadius, 1.0f);
                 const float dome = 1.0f - (1.0f - t) * (1.0f - t);
-                maps.height.channel(0)[i] =
-                    params.bulge * halfWidth * dome - depth * halfWidth * f * profile;
-                maps.cellId.channel(0)[i] = siteIdValue[label[i]];
-                maps.crackDistance.channel(0)[i] = d;
-                maps.crackMask.channel(0)[i] = std::clamp(h - d + 0.5f, 0.0f, 1.0f) *
-                                               (f > 0.0f ? 1.0f : 0.0f);
+                float mask = std::clamp(h - d + 0.5f, 0.0f, 1.0f) * (f > 0.0f ? 1.0f : 0.0f);
                 // Cosine-weighted sky seen from the bottom of a groove of aspect depth/half-width a
                 // is 1/sqrt(1 + a²); the profile fades it out to the plateau.
                 const float aspect = depth * std::sqrt(f);
                 const float bottom = 1.0f / std::sqrt(1.0f + aspect * aspect);
-                maps.occlusion.channel(0)[i] = 1.0f - (1.0f - bottom) * profile;
+                float occlusion = 1.0f - (1.0f - bottom) * profile;
+                if (!anyWeak) {
+                    maps.height.channel(0)[i] =
+                        params.bulge * halfWidth * dome - depth * halfWidth * f * profile;
+                    maps.crackDistance.channel(0)[i] = d;
+                } else {
+                    const WeakTexel& w = weak[i];
+                    maps.height.channel(0)[i] = params.bulge * halfWidth * std::min(dome, w.dome) -
+                                                depth * halfWidth * std::max(f * profile, w.crack);
+                    maps.crackDistance.channel(0)[i] = std::min(d, w.distance);
+                    mask = std::max(mask, w.mask);
+                    occlusion = std::min(occlusion, w.occlusion);
+                }
+                maps.cellId.channel(0)[i] = siteIdValue[label[i]];
+                maps.crackMask.channel(0)[i] = mask;
+                maps.occlusion.channel(0)[i] = occlusion;
             }
         },
         cancel);

@@ -64,6 +64,37 @@ void nearestSeedRowPerColumn(int width, int height, const uint8_t* seed, int32_t
         cancel);
 }
 
+// Lower envelope of the parabolas f[q mod n] + (x − q)² over the ring positions q in
+// [−margin, n + margin) (f = ∞: no parabola), Felzenszwalb & Huttenlocher 2012. For every x in
+// [0, n), argmin[x] receives the unwrapped q of the lowest parabola (ties: the smaller q).
+// Needs at least one finite f; v and z hold n + 2·margin + 2 elements.
+void lowerEnvelope(int n, int margin, const float* f, int* v, float* z, int* argmin) {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    int k = -1;
+    for (int q = -margin; q < n + margin; ++q) {
+        const float fq = f[wrapNear(q, n)];
+        if (fq == kInf) continue;
+        const float hq = fq + float(q) * float(q);
+        float s = -kInf;
+        while (k >= 0) {
+            const int p = v[k];
+            s = (hq - (f[wrapNear(p, n)] + float(p) * float(p))) / (2.0f * float(q - p));
+            if (s > z[k]) break;
+            --k;  // the new parabola hides vertex k everywhere it was lowest
+        }
+        if (k < 0) s = -kInf;
+        ++k;
+        v[k] = q;
+        z[k] = s;
+        z[k + 1] = kInf;
+    }
+    int j = 0;
+    for (int x = 0; x < n; ++x) {
+        while (z[j + 1] < float(x)) ++j;
+        argmin[x] = v[j];
+    }
+}
+
 }  // namespace
 
 void periodicNearestSeed(int width, int height, const uint8_t* seed,
@@ -85,7 +116,7 @@ void periodicNearestSeed(int width, int height, const uint8_t* seed,
         [&](int y0, int y1) {
             const int maxMargin = (width + 1) / 2;
             std::vector<float> g2(width), z(size_t(width) + 2 * maxMargin + 2);
-            std::vector<int> v(size_t(width) + 2 * maxMargin + 1);
+            std::vector<int> v(size_t(width) + 2 * maxMargin + 2), column(width);
             for (int y = y0; y < y1; ++y) {
                 const int32_t* rowOfSeed = nearestRow.data() + size_t(y) * width;
                 int maxDy = 0;
@@ -96,58 +127,22 @@ void periodicNearestSeed(int width, int height, const uint8_t* seed,
                         anyEmpty = true;
                         continue;
                     }
-                    const int dy = std::abs(wrapOffset(y, rowOfSeed[x], height));
+                    int dy = std::abs(rowOfSeed[x] - y);
+                    dy = std::min(dy, height - dy);
                     g2[x] = float(dy) * float(dy);
                     maxDy = std::max(maxDy, dy);
                     anySeed = true;
                 }
-                if (!anySeed) {  // no seed at all (every row is the same)
-                    std::fill_n(nearestSeed.data() + size_t(y) * width, width, -1);
+                int32_t* out = nearestSeed.data() + size_t(y) * width;
+                if (!anySeed) {
+                    std::fill_n(out, width, -1);  // no seed at all (every row is the same)
                     continue;
                 }
                 const int margin = anyEmpty ? maxMargin : std::min(maxMargin, maxDy + 1);
-
-                // Lower envelope (Felzenszwalb–Huttenlocher), vertices in increasing q.
-                int k = -1;
-                for (int q = -margin; q < width + margin; ++q) {
-                    const float fq = g2[wrapNear(q, width)];
-                    if (fq == kInf) continue;
-                    const float hq = fq + float(q) * float(q);
-                    if (k < 0) {
-                        k = 0;
-                        v[0] = q;
-                        z[0] = -kInf;
-                        z[1] = kInf;
-                        continue;
-                    }
-                    float s;
-                    for (;;) {
-                        const int p = v[k];
-                        const float hp = g2[wrapNear(p, width)] + float(p) * float(p);
-                        s = (hq - hp) / (2.0f * float(q - p));
-                        if (s <= z[k] && k > 0) {
-                            --k;
-                            continue;
-                        }
-                        break;
-                    }
-                    if (s <= z[k]) {  // k == 0 and the new parabola hides it everywhere
-                        v[0] = q;
-                        z[0] = -kInf;
-                        z[1] = kInf;
-                        continue;
-                    }
-                    ++k;
-                    v[k] = q;
-                    z[k] = s;
-                    z[k + 1] = kInf;
-                }
-                int32_t* out = nearestSeed.data() + size_t(y) * width;
-                int j = 0;
+                lowerEnvelope(width, margin, g2.data(), v.data(), z.data(), column.data());
                 for (int x = 0; x < width; ++x) {
-                    while (z[j + 1] < float(x)) ++j;
-                    const int column = wrapNear(v[j], width);
-                    out[x] = rowOfSeed[column] * width + column;
+                    const int c = wrapNear(column[x], width);
+                    out[x] = rowOfSeed[c] * width + c;
                 }
             }
         },
@@ -252,7 +247,7 @@ void nearestPointOnLine(int n, const float* offset, float* distance, int32_t* ow
 // Along one cyclic line of n texels: D(j) = min_q g(q)² + (j − q)² over integer q (g = ∞: no
 // candidate), by the lower envelope of parabolas; the owner of the minimising q is passed on.
 void parabolaEnvelope(int n, const float* g, const int32_t* gOwner, float* d2, int32_t* owner,
-                      std::vector<int>& v, std::vector<float>& z, std::vector<float>& f) {
+                      std::vector<int>& v, std::vector<float>& z, float* f, std::vector<int>& arg) {
     constexpr float kInf = std::numeric_limits<float>::infinity();
     float maxG = 0.0f;
     bool anyEmpty = false, any = false;
@@ -273,41 +268,13 @@ void parabolaEnvelope(int n, const float* g, const int32_t* gOwner, float* d2, i
     }
     const int maxMargin = (n + 1) / 2;
     const int margin = anyEmpty ? maxMargin : std::min(maxMargin, int(std::ceil(maxG)) + 1);
-    v.resize(size_t(n) + 2 * maxMargin + 1);
+    v.resize(size_t(n) + 2 * maxMargin + 2);
     z.resize(size_t(n) + 2 * maxMargin + 2);
-    int k = -1;
-    for (int q = -margin; q < n + margin; ++q) {
-        const float fq = f[wrapNear(q, n)];
-        if (fq == kInf) continue;
-        const float hq = fq + float(q) * float(q);
-        if (k < 0) {
-            k = 0;
-            v[0] = q;
-            z[0] = -kInf;
-            z[1] = kInf;
-            continue;
-        }
-        float s;
-        for (;;) {
-            const int p = v[k];
-            const float hp = f[wrapNear(p, n)] + float(p) * float(p);
-            s = (hq - hp) / (2.0f * float(q - p));
-            if (s <= z[k] && k > 0) {
-                --k;
-                continue;
-            }
-            break;
-        }
-        ++k;
-        v[k] = q;
-        z[k] = s;
-        z[k + 1] = kInf;
-    }
-    int j = 0;
+    arg.resize(n);
+    lowerEnvelope(n, margin, f, v.data(), z.data(), arg.data());
     for (int x = 0; x < n; ++x) {
-        while (z[j + 1] < float(x)) ++j;
-        const int q = wrapNear(v[j], n);
-        const float dx = float(x - v[j]);
+        const int q = wrapNear(arg[x], n);
+        const float dx = float(x - arg[x]);
         d2[x] = f[q] + dx * dx;
         owner[x] = gOwner[q];
     }
@@ -344,11 +311,11 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
     forEachLine(
         width, height, !alongColumns, along.data(), alongOwner.data(), dist2.data(), owner.data(),
         [&](int, const float* in, const int32_t* inOwner, float* out, int32_t* outOwner) {
-            thread_local std::vector<int> v;
+            thread_local std::vector<int> v, arg;
             thread_local std::vector<float> z, f;
             const int n = alongColumns ? width : height;
             f.resize(n);
-            parabolaEnvelope(n, in, inOwner, out, outOwner, v, z, f);
+            parabolaEnvelope(n, in, inOwner, out, outOwner, v, z, f.data(), arg);
         },
         cancel);
 }

@@ -1,5 +1,6 @@
 // Voronoi crack benchmarks (issue 3): crack.voronoi at 1024² with 2000 polyline sites of
-// 6 vertices, all five outputs (height, cell id, crack distance, mask, occlusion).
+// 6 vertices, all five outputs (height, cell id, crack distance, mask, occlusion);
+// crack_voronoi_1024_fading: 200 of the sites at depth 0.5 (weighted cells, weak cracks).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -35,8 +36,11 @@ mg::SiteSet benchSites(int vertices) {
     return mg::SiteSet(std::move(sites));
 }
 
-void runCracks(benchmark::State& state, int vertices, bool pointSites) {
-    const mg::SiteSet sites = benchSites(vertices);
+// weakEvery > 0: every weakEvery-th site at depth 0.5, as while morph.crack fades sites in.
+void runCracks(benchmark::State& state, int vertices, bool pointSites, int weakEvery = 0) {
+    mg::SiteSet sites = benchSites(vertices);
+    for (size_t i = 0; weakEvery > 0 && i < sites.size(); i += size_t(weakEvery))
+        sites.sites()[i].depth = 0.5f;
     mg::CrackParams p;
     p.resolution = 1024;
     p.pointSites = pointSites;
@@ -50,6 +54,7 @@ void runCracks(benchmark::State& state, int vertices, bool pointSites) {
 
 void crack_voronoi_1024(benchmark::State& state) { runCracks(state, 6, false); }
 void crack_voronoi_1024_points(benchmark::State& state) { runCracks(state, 6, true); }
+void crack_voronoi_1024_fading(benchmark::State& state) { runCracks(state, 6, false, 10); }
 void crack_voronoi_1024_1thread(benchmark::State& state) {
     const int before = mg::threadCount();
     mg::setThreadCount(1);
@@ -62,3 +67,4 @@ void crack_voronoi_1024_1thread(benchmark::State& state) {
 BENCHMARK(crack_voronoi_1024)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(crack_voronoi_1024_points)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(crack_voronoi_1024_1thread)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(crack_voronoi_1024_fading)->Unit(benchmark::kMillisecond)->UseRealTime();

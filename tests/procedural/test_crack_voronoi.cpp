@@ -397,7 +397,91 @@ private slots:
         QVERIFY(lo >= 0.0f && lo < 0.8f && hi <= 1.0f);
     }
 
-    // Bit-identical results for 1 and 2 threads (all five outputs).
+    // Weak sites (depth < 1): the cells are the multiplicatively weighted Voronoi diagram,
+    // cell of s where d_s / w_s is least with w = min(depth, 1) / max; brute force, away from
+    // ties. Depth 0 removes a site.
+    void weightedCellsMatchBruteForce() {
+        const int n = 96;
+        SiteSet sites = makeSites(6, 5, 31, {0.2f, 0.7f}, 5);
+        const float depths[] = {0.0f, 0.05f, 0.3f, 0.6f, 0.95f, 1.0f, 1.7f};
+        for (size_t i = 0; i < sites.size(); ++i) sites.sites()[i].depth = depths[(i * 5) % 7];
+        const CrackMaps maps = computeVoronoiCracks(sites, paramsFor(n));
+        int mismatch = 0, weakTexels = 0;
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) {
+                double best = 1e300, second = 1e300;
+                int index = -1;
+                for (int i = 0; i < int(sites.size()); ++i) {
+                    const double w = std::min(1.0f, sites.sites()[i].depth);
+                    if (!(w > 0.0)) continue;
+                    const double d =
+                        bruteSiteDistance(sites.sites()[i], x + 0.5, y + 0.5, n, false) / w;
+                    if (d < best) second = best, best = d, index = i;
+                    else second = std::min(second, d);
+                }
+                if (second - best < 1e-3) continue;
+                if (sites.sites()[index].depth < 1.0f) ++weakTexels;
+                if (maps.cellId.at(x, y) != float(sites.sites()[index].id)) ++mismatch;
+            }
+        QCOMPARE(mismatch, 0);
+        QVERIFY(weakTexels > n * n / 20);  // the weak cells are there, only smaller
+    }
+
+    // Issue 7: a site fading in through its depth changes the heightfield continuously: at
+    // depth 0 it equals the one without the site; the first step (0 → 0.01) changes it by under
+    // 1 % of the height range (deepest crack to highest dome), and the mean change per step of
+    // 0.01 stays below 0.1 % of the range. The largest per-texel change per step is bounded by
+    // the raster, not by the step: when the growing (weighted) cell takes a texel that a full
+    // crack passes, that crack's sampled end moves by a texel edge at once (measured up to
+    // about a third of the range on one texel), so it is only checked to stay below half.
+    void fadingInSiteIsContinuous() {
+        const int n = 128;
+        const SiteSet base = makeSites(6, 5, 41, {0.1f, 0.3f});
+        const CrackMaps without = computeVoronoiCracks(base, paramsFor(n));
+        auto [lo, hi] = std::minmax_element(without.height.pixels().begin(),
+                                            without.height.pixels().end());
+        const double range = *hi - *lo;
+        // Sites inside cells, clear of the cracks (where morph.crack spawns them). One that
+        // starts on a crack (e.g. at (0.71, 0.12)) takes crack texels at once: its first step
+        // moves the crack's sampled end by a texel edge, like any later step.
+        for (glm::vec2 at : {glm::vec2(0.5139f, 0.7237f), glm::vec2(0.4107f, 0.5224f)}) {
+            SiteSet sites = base;
+            Site extra;
+            extra.id = 999;
+            extra.vertices = {at, at + glm::vec2(0.03f, 0.01f), at + glm::vec2(0.05f, 0.03f)};
+            sites.sites().push_back(extra);
+            sites.sites().back().depth = 0.0f;
+            Image previous = computeVoronoiCracks(sites, paramsFor(n)).height;
+            double atZero = 0.0;
+            for (size_t i = 0; i < previous.pixels().size(); ++i)
+                atZero = std::max(atZero, double(std::abs(previous.pixels()[i] -
+                                                          without.height.pixels()[i])));
+            QVERIFY2(atZero <= 1e-5, qPrintable(QString("depth 0 differs by %1").arg(atZero)));
+            double maxStep = 0.0, meanStep = 0.0, firstStep = 0.0;
+            for (int step = 1; step <= 100; ++step) {
+                sites.sites().back().depth = float(step) / 100.0f;
+                Image h = computeVoronoiCracks(sites, paramsFor(n)).height;
+                double m = 0.0, sum = 0.0;
+                for (size_t i = 0; i < h.pixels().size(); ++i) {
+                    const double e = std::abs(h.pixels()[i] - previous.pixels()[i]);
+                    m = std::max(m, e);
+                    sum += e;
+                }
+                if (step == 1) firstStep = m;
+                maxStep = std::max(maxStep, m);
+                meanStep = std::max(meanStep, sum / double(h.pixels().size()));
+                previous = std::move(h);
+            }
+            qInfo("site at (%.2f, %.2f), height range %.2f: change per 0.01 of depth: first step "
+                  "%.4f, largest %.3f, largest mean %.5f", at.x, at.y, range, firstStep, maxStep,
+                  meanStep);
+            QVERIFY(firstStep < 0.01 * range);
+            QVERIFY(meanStep < 0.001 * range);
+            QVERIFY(maxStep < 0.5 * range);
+        }
+    }
+
+    // Bit-identical results for 1 and 2 threads (all five outputs), with and without weak sites.
     void deterministicAcrossThreadCounts() {
         const SiteSet sites = makeSites(12, 6, 9, {0.3f, 0.1f}, 5);
         const int before = threadCount();
@@ -411,6 +495,18 @@ private slots:
         QVERIFY(a.crackDistance == b.crackDistance);
         QVERIFY(a.crackMask == b.crackMask);
         QVERIFY(a.occlusion == b.occlusion);
+        // Also with weak sites (grown one by one, weak cracks accumulated per texel).
+        SiteSet weak = sites;
+        for (size_t i = 0; i < weak.size(); i += 3)
+            weak.sites()[i].depth = 0.1f + 0.08f * float(i % 10);
+        setThreadCount(1);
+        const CrackMaps c = computeVoronoiCracks(weak, paramsFor(200));
+        setThreadCount(2);
+        const CrackMaps d = computeVoronoiCracks(weak, paramsFor(200));
+        setThreadCount(before);
+        QVERIFY(c.height == d.height && c.cellId == d.cellId && c.occlusion == d.occlusion);
+        QVERIFY(c.crackDistance == d.crackDistance && c.crackMask == d.crackMask);
+        QVERIFY(!(c.height == a.height));
     }
 
     // Mask: 1 on the border, 0 in cell interiors, in [0,1] everywhere.
