@@ -107,9 +107,10 @@ std::string extrasOf(const QJsonObject& o, const std::set<QString>& known, const
     for (auto it = o.begin(); it != o.end(); ++it) {
         if (known.count(it.key())) continue;
         extra.insert(it.key(), it.value());
-        // "description" (one line for preset browsers) is documented and kept like any extra
-        // field, but is not a surprise worth a warning.
-        if (warnings && it.key() != "description")
+        // "description" (one line for preset browsers) and "editor" (the editor's frames,
+        // comments and reroute dots, docs/editor.md) are documented and kept like any extra
+        // field, but are not a surprise worth a warning.
+        if (warnings && it.key() != "description" && it.key() != "editor")
             warnings->push_back(path + ": unknown field '" + str(it.key()) + "' kept");
     }
     if (extra.isEmpty()) return {};

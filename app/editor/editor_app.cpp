@@ -4,6 +4,7 @@
 #include <QCommandLineParser>
 #include <QPalette>
 #include <QStyleFactory>
+#include <QEventLoop>
 #include <QTimer>
 #include <cstdio>
 
@@ -116,6 +117,13 @@ int runEditor(int argc, char** argv) {
     if (!window.waitForEvaluation(parser.value(timeout).toInt() * 1000)) {
         fail(QStringLiteral("the evaluation did not finish within %1 s").arg(parser.value(timeout)));
         return 2;
+    }
+    // A BTF in the 3D dock builds its shading model on a worker: wait for that as well.
+    if (window.viewport3d()->isBuildingModel()) {
+        QEventLoop loop;
+        QObject::connect(window.viewport3d(), &ViewportPanel::shown, &loop, &QEventLoop::quit);
+        QTimer::singleShot(parser.value(timeout).toInt() * 1000, &loop, &QEventLoop::quit);
+        loop.exec();
     }
     window.view()->frameAll();
     const QImage image = window.screenshot();

@@ -40,8 +40,166 @@ GraphModel::GraphModel(const NodeRegistry& registry, QObject* parent)
     undo_.setUndoLimit(2000);
 }
 
-void GraphModel::pushState(const QString& text, const Graph& after) {
+void GraphModel::pushState(const QString& text, Graph after) {
+    // Reroute dots belong to their wire: when wires change, those of vanished wires go.
+    if (!layer_.reroutes.empty() && after.connections() != graph_.connections())
+        writeEditorLayer(after, readEditorLayer(after));
     undo_.push(new StateCommand(this, text, graph_, after));
+}
+
+void GraphModel::pushLayer(const QString& text, const EditorLayer& layer) {
+    Graph after = graph_;
+    writeEditorLayer(after, layer);
+    if (after.extraJson() == graph_.extraJson()) return;
+    pushState(text, after);
+}
+
+QString GraphModel::addFrame(QRectF rect, const QString& title, QString* newId) {
+    if (rect.width() < 40 || rect.height() < 30) return tr("a frame needs at least 40×30");
+    EditorLayer layer = layer_;
+    FrameData f;
+    f.id = layer.uniqueId("frame");
+    f.title = s(title);
+    f.position = {rect.x(), rect.y()};
+    f.size = {rect.width(), rect.height()};
+    layer.frames.push_back(f);
+    pushLayer(tr("Add frame %1").arg(q(f.id)), layer);
+    if (newId) *newId = q(f.id);
+    return {};
+}
+
+QString GraphModel::addComment(QPointF pos, const QString& text, QString* newId) {
+    EditorLayer layer = layer_;
+    CommentData c;
+    c.id = layer.uniqueId("comment");
+    c.text = s(text);
+    c.position = {pos.x(), pos.y()};
+    layer.comments.push_back(c);
+    pushLayer(tr("Add comment %1").arg(q(c.id)), layer);
+    if (newId) *newId = q(c.id);
+    return {};
+}
+
+QString GraphModel::renameFrame(const QString& id, const QString& title) {
+    EditorLayer layer = layer_;
+    FrameData* f = layer.frame(s(id));
+    if (!f) return tr("no frame '%1'").arg(id);
+    f->title = s(title);
+    pushLayer(tr("Rename frame %1").arg(id), layer);
+    return {};
+}
+
+QString GraphModel::setFrameColor(const QString& id, const QString& color) {
+    if (!QColor::isValidColorName(color)) return tr("'%1' is not a colour").arg(color);
+    EditorLayer layer = layer_;
+    FrameData* f = layer.frame(s(id));
+    if (!f) return tr("no frame '%1'").arg(id);
+    f->color = s(QColor(color).name());
+    pushLayer(tr("Colour frame %1").arg(id), layer);
+    return {};
+}
+
+QString GraphModel::setFrameRect(const QString& id, QRectF rect) {
+    if (rect.width() < 40 || rect.height() < 30) return tr("a frame needs at least 40×30");
+    EditorLayer layer = layer_;
+    FrameData* f = layer.frame(s(id));
+    if (!f) return tr("no frame '%1'").arg(id);
+    f->position = {rect.x(), rect.y()};
+    f->size = {rect.width(), rect.height()};
+    pushLayer(tr("Resize frame %1").arg(id), layer);
+    return {};
+}
+
+QString GraphModel::setCommentText(const QString& id, const QString& text) {
+    EditorLayer layer = layer_;
+    CommentData* c = layer.comment(s(id));
+    if (!c) return tr("no comment '%1'").arg(id);
+    c->text = s(text);
+    pushLayer(tr("Edit comment %1").arg(id), layer);
+    return {};
+}
+
+QString GraphModel::setCommentWidth(const QString& id, double width) {
+    if (width < 60) return tr("a comment needs a width of at least 60");
+    EditorLayer layer = layer_;
+    CommentData* c = layer.comment(s(id));
+    if (!c) return tr("no comment '%1'").arg(id);
+    c->width = width;
+    pushLayer(tr("Resize comment %1").arg(id), layer);
+    return {};
+}
+
+QString GraphModel::addReroute(const PortRef& input, int index, QPointF pos) {
+    const auto source = graph_.sourceOf(input);
+    if (!source) return tr("input %1 is not connected").arg(q(input.str()));
+    EditorLayer layer = layer_;
+    RerouteData* r = layer.reroute(input);
+    if (!r) {
+        layer.reroutes.push_back({*source, input, {}});
+        r = &layer.reroutes.back();
+    }
+    index = std::clamp(index, 0, int(r->points.size()));
+    r->points.insert(r->points.begin() + index, glm::dvec2(pos.x(), pos.y()));
+    pushLayer(tr("Add reroute on %1").arg(q(input.str())), layer);
+    return {};
+}
+
+void GraphModel::deleteItems(const QStringList& nodes, const std::vector<PortRef>& wires,
+                             const QStringList& layerIds,
+                             const std::vector<std::pair<PortRef, int>>& reroutes) {
+    Graph after = graph_;
+    EditorLayer layer = layer_;
+    int count = 0;
+    for (const auto& to : wires)
+        if (after.sourceOf(to)) {
+            after.disconnect(to);
+            ++count;
+        }
+    for (const auto& id : nodes)
+        if (after.hasNode(s(id))) {
+            after.removeNode(s(id));
+            ++count;
+        }
+    for (const auto& id : layerIds) {
+        const size_t before = layer.frames.size() + layer.comments.size();
+        std::erase_if(layer.frames, [&](const FrameData& f) { return f.id == s(id); });
+        std::erase_if(layer.comments, [&](const CommentData& c) { return c.id == s(id); });
+        count += int(before - layer.frames.size() - layer.comments.size());
+    }
+    // Waypoint indices refer to the list before any removal: erase from the back.
+    auto dots = reroutes;
+    std::sort(dots.begin(), dots.end(), [](auto& a, auto& b) { return a > b; });
+    dots.erase(std::unique(dots.begin(), dots.end()), dots.end());
+    for (const auto& [to, index] : dots)
+        if (RerouteData* r = layer.reroute(to); r && index >= 0 && index < int(r->points.size())) {
+            r->points.erase(r->points.begin() + index);
+            ++count;
+        }
+    if (count == 0) return;
+    layer.pruneReroutes(after);
+    writeEditorLayer(after, layer);
+    pushState(count == 1 ? tr("Delete") : tr("Delete %1 items").arg(count), after);
+}
+
+void GraphModel::moveLayout(const LayoutMove& move) {
+    if (move.frames.empty() && move.comments.empty() && move.reroutes.empty()) {
+        moveNodes(move.nodes);
+        return;
+    }
+    Graph after = graph_;
+    EditorLayer layer = layer_;
+    for (const auto& [id, pos] : move.nodes)
+        if (after.hasNode(id)) after.setPosition(id, pos);
+    for (const auto& [id, pos] : move.frames)
+        if (FrameData* f = layer.frame(id)) f->position = pos;
+    for (const auto& [id, pos] : move.comments)
+        if (CommentData* c = layer.comment(id)) c->position = pos;
+    for (const auto& [to, points] : move.reroutes)
+        if (RerouteData* r = layer.reroute(to); r && r->points.size() == points.size())
+            r->points = points;
+    writeEditorLayer(after, layer);
+    if (after == graph_) return;
+    pushState(tr("Move"), after);
 }
 
 QString GraphModel::addNode(const QString& type, QPointF pos, QString* newId,
@@ -201,7 +359,7 @@ QString GraphModel::setSettings(int workingSize, long long seed) {
     return {};
 }
 
-QString GraphModel::copyJson(const QStringList& ids) const {
+QString GraphModel::copyJson(const QStringList& ids, const QStringList& layerIds) const {
     Graph sub(*registry_);
     sub.settings() = graph_.settings();
     std::set<std::string> chosen;
@@ -218,15 +376,27 @@ QString GraphModel::copyJson(const QStringList& ids) const {
         if (chosen.count(c.from.node) && chosen.count(c.to.node)) sub.connect(c.from, c.to);
     for (const auto& e : graph_.exposed())
         if (chosen.count(e.node)) sub.expose(e.node, e.param, e.name);
+    EditorLayer layer;
+    for (const auto& f : layer_.frames)
+        if (layerIds.contains(q(f.id))) layer.frames.push_back(f);
+    for (const auto& c : layer_.comments)
+        if (layerIds.contains(q(c.id))) layer.comments.push_back(c);
+    layer.reroutes = layer_.reroutes;
+    layer.pruneReroutes(sub);  // the dots of the copied wires
+    writeEditorLayer(sub, layer);
     return q(graphToJson(sub));
 }
 
-QStringList GraphModel::paste(const QString& json, QPointF offset, QString* error) {
-    QStringList newIds;
+QStringList GraphModel::paste(const QString& json, QPointF offset, QString* error,
+                              QStringList* layerIds) {
+    QStringList newIds, newLayerIds;
     Graph after = graph_;
+    const glm::dvec2 shift(offset.x(), offset.y());
     try {
         const Graph pasted = graphFromJson(s(json), *registry_, "clipboard");
-        if (pasted.nodes().empty()) {
+        const EditorLayer pastedLayer = readEditorLayer(pasted);
+        if (pasted.nodes().empty() && pastedLayer.frames.empty() &&
+            pastedLayer.comments.empty()) {
             if (error) *error = tr("the clipboard holds no nodes");
             return {};
         }
@@ -257,13 +427,39 @@ QStringList GraphModel::paste(const QString& json, QPointF offset, QString* erro
                 // The default public name is taken too: the copy stays unexposed.
             }
         }
+        EditorLayer layer = layer_;
+        std::vector<std::string> takenIds;
+        for (FrameData f : pastedLayer.frames) {
+            f.id = layer.uniqueId("frame", takenIds);
+            f.position += shift;
+            takenIds.push_back(f.id);
+            layer.frames.push_back(f);
+            newLayerIds << q(f.id);
+        }
+        for (CommentData c : pastedLayer.comments) {
+            c.id = layer.uniqueId("comment", takenIds);
+            c.position += shift;
+            takenIds.push_back(c.id);
+            layer.comments.push_back(c);
+            newLayerIds << q(c.id);
+        }
+        for (RerouteData r : pastedLayer.reroutes) {
+            r.from.node = rename[r.from.node];
+            r.to.node = rename[r.to.node];
+            for (auto& p : r.points) p += shift;
+            layer.reroutes.push_back(r);
+        }
+        writeEditorLayer(after, layer);
     } catch (const std::exception& e) {
         if (error) *error = errorText(e);
         return {};
     }
-    pushState(newIds.size() == 1 ? tr("Paste %1").arg(newIds.front())
-                                 : tr("Paste %1 nodes").arg(newIds.size()),
+    const int count = int(newIds.size() + newLayerIds.size());
+    pushState(count == 1 ? tr("Paste %1").arg((newIds + newLayerIds).front())
+                         : (newLayerIds.isEmpty() ? tr("Paste %1 nodes") : tr("Paste %1 items"))
+                               .arg(count),
               after);
+    if (layerIds) *layerIds = newLayerIds;
     return newIds;
 }
 
@@ -274,6 +470,7 @@ void GraphModel::replaceGraph(const QString& text, const Graph& graph) {
 void GraphModel::resetGraph(const Graph& graph) {
     undo_.clear();
     graph_ = graph;
+    layer_ = readEditorLayer(graph_);
     emit graphReset();
     emit changed(true);
 }
@@ -318,6 +515,10 @@ void GraphModel::applyState(const Graph& target) {
             emit connectionAdded(q(from), q(to));
             affectsResults = true;
         }
+    if (EditorLayer layer = readEditorLayer(graph_); !(layer == layer_)) {
+        layer_ = std::move(layer);
+        emit layerChanged();
+    }
     if (old.exposed() != graph_.exposed()) emit exposedChanged();
     if (!(old.settings() == graph_.settings())) {
         emit settingsChanged();

@@ -5,11 +5,13 @@
 // cycle, out-of-range value) never enters the stack and returns the engine's message.
 #include <QObject>
 #include <QPointF>
+#include <QRectF>
 #include <QStringList>
 #include <QUndoStack>
 #include <map>
 #include <optional>
 
+#include "editor_layer.h"
 #include "graph/graph.h"
 #include "nodes/register_all.h"
 
@@ -53,10 +55,40 @@ public:
     QString renameNode(const QString& node, const QString& name);
     QString setSettings(int workingSize, long long seed);
     // Pastes graph JSON (mg::graphToJson); ids that collide are renamed. `offset` is added to
-    // the pasted positions. Returns the new ids; on failure an empty list and `error` set.
-    QStringList paste(const QString& json, QPointF offset, QString* error = nullptr);
-    // The selected subgraph (nodes, the connections among them, their exposures) as JSON.
-    QString copyJson(const QStringList& ids) const;
+    // the pasted positions. Returns the new node ids, and in `layerIds` the new frame and
+    // comment ids; on failure an empty list and `error` set.
+    QStringList paste(const QString& json, QPointF offset, QString* error = nullptr,
+                      QStringList* layerIds = nullptr);
+    // The selected subgraph (nodes, the connections among them with their reroute dots, their
+    // exposures, and the frames/comments in `layerIds`) as JSON.
+    QString copyJson(const QStringList& ids, const QStringList& layerIds = {}) const;
+
+    // --- Frames, comments and reroute dots (the editor layer; layout only, no result changes).
+    const EditorLayer& layer() const { return layer_; }
+    QString addFrame(QRectF rect, const QString& title, QString* newId = nullptr);
+    QString addComment(QPointF pos, const QString& text, QString* newId = nullptr);
+    QString renameFrame(const QString& id, const QString& title);
+    QString setFrameColor(const QString& id, const QString& color);  // "#rrggbb"
+    QString setFrameRect(const QString& id, QRectF rect);             // resize (and move)
+    QString setCommentText(const QString& id, const QString& text);
+    QString setCommentWidth(const QString& id, double width);
+    // Inserts a reroute dot at `pos` as the `index`-th waypoint of the wire feeding `input`.
+    QString addReroute(const PortRef& input, int index, QPointF pos);
+    // Deletes nodes (with their wires), wires (by input), frames/comments and reroute dots
+    // (input, waypoint index) as one undo step.
+    void deleteItems(const QStringList& nodes, const std::vector<PortRef>& wires,
+                     const QStringList& layerIds,
+                     const std::vector<std::pair<PortRef, int>>& reroutes);
+    // A drag that moved layer items (and maybe nodes) — one undo step. A drag of nodes alone
+    // goes through moveNodes, whose consecutive moves merge.
+    struct LayoutMove {
+        std::map<std::string, glm::dvec2> nodes, frames, comments;
+        std::map<PortRef, std::vector<glm::dvec2>> reroutes;  // by input: all its waypoints
+        bool empty() const {
+            return nodes.empty() && frames.empty() && comments.empty() && reroutes.empty();
+        }
+    };
+    void moveLayout(const LayoutMove& move);
 
     // Replaces the whole graph as one undoable edit (restoring an autosave).
     void replaceGraph(const QString& text, const Graph& graph);
@@ -86,15 +118,19 @@ signals:
     void exposedChanged();
     void settingsChanged();
     void graphReset();  // everything changed (open/new)
+    void layerChanged();  // frames, comments or reroute dots changed
     // After every change; `affectsResults` is false for layout-only edits (move, rename).
     void changed(bool affectsResults);
 
 private:
     // Pushes a command that takes the graph from its current state to `after`.
-    void pushState(const QString& text, const Graph& after);
+    void pushState(const QString& text, Graph after);
+    // Pushes a state whose editor layer is `layer` (and the graph otherwise as now).
+    void pushLayer(const QString& text, const EditorLayer& layer);
 
     const NodeRegistry* registry_;
     Graph graph_;
+    EditorLayer layer_;  // readEditorLayer(graph_), kept in step by applyState
     QUndoStack undo_;
 };
 

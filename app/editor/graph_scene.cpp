@@ -3,7 +3,10 @@
 #include <QApplication>
 #include <QClipboard>
 #include <QGraphicsSceneMouseEvent>
+#include <QGraphicsView>
+#include <QInputDialog>
 #include <QMimeData>
+#include <QSet>
 #include <QPainter>
 #include <cmath>
 #include <utility>
@@ -37,6 +40,18 @@ GraphScene::GraphScene(GraphModel* model, BackgroundEvaluator* evaluator, QObjec
         if (auto* item = nodes_.value(id)) item->refresh();
     });
     connect(model_, &GraphModel::graphReset, this, &GraphScene::rebuild);
+    connect(model_, &GraphModel::layerChanged, this, &GraphScene::syncLayer);
+    askText = [this](const QString& title, const QString& label, const QString& current,
+                     bool multiLine) -> std::optional<QString> {
+        QWidget* parent = views().isEmpty() ? nullptr : views().front();
+        bool ok = false;
+        const QString text =
+            multiLine ? QInputDialog::getMultiLineText(parent, title, label, current, &ok)
+                      : QInputDialog::getText(parent, title, label, QLineEdit::Normal, current,
+                                              &ok);
+        if (!ok) return std::nullopt;
+        return text;
+    };
     if (evaluator_) {
         connect(evaluator_, &BackgroundEvaluator::nodeStateChanged, this, [this](const QString& id) {
             if (auto* item = nodes_.value(id))
@@ -60,6 +75,9 @@ GraphScene::~GraphScene() {
     blockSignals(true);
     wires_.clear();
     nodes_.clear();
+    frames_.clear();
+    comments_.clear();
+    dots_.clear();
     clear();
 }
 
@@ -72,6 +90,73 @@ void GraphScene::rebuild() {
     for (const auto& n : model_->graph().nodes()) addNodeItem(GraphModel::q(n.id));
     for (const auto& c : model_->graph().connections())
         addWire(GraphModel::q(c.from.str()), GraphModel::q(c.to.str()));
+    syncLayer();
+}
+
+void GraphScene::syncLayer() {
+    const EditorLayer& layer = model_->layer();
+    // Frames and comments are updated in place (an item may be under the mouse).
+    QSet<QString> keep;
+    for (const auto& f : layer.frames) {
+        const QString id = GraphModel::q(f.id);
+        keep.insert(id);
+        if (auto* item = frames_.value(id)) {
+            item->setData(f);
+        } else {
+            item = new FrameItem(this, f);
+            frames_.insert(id, item);
+            addItem(item);
+        }
+        growSceneRect(frames_.value(id)->sceneBoundingRect());
+    }
+    for (auto it = frames_.begin(); it != frames_.end();)
+        if (!keep.contains(it.key())) {
+            delete it.value();
+            it = frames_.erase(it);
+        } else {
+            ++it;
+        }
+    keep.clear();
+    for (const auto& c : layer.comments) {
+        const QString id = GraphModel::q(c.id);
+        keep.insert(id);
+        if (auto* item = comments_.value(id)) {
+            item->setData(c);
+        } else {
+            item = new CommentItem(this, c);
+            comments_.insert(id, item);
+            addItem(item);
+        }
+    }
+    for (auto it = comments_.begin(); it != comments_.end();)
+        if (!keep.contains(it.key())) {
+            delete it.value();
+            it = comments_.erase(it);
+        } else {
+            ++it;
+        }
+
+    // Reroute dots: reuse items by (input, index), so a selection survives an edit.
+    QHash<QString, QVector<RerouteItem*>> old = std::exchange(dots_, {});
+    for (const auto& r : layer.reroutes) {
+        const QString key = GraphModel::q(r.to.str());
+        QVector<RerouteItem*> items = old.take(key);
+        const Graph& g = model_->graph();
+        const PortSpec* out = g.hasNode(r.from.node) ? g.defOf(r.from.node).output(r.from.port)
+                                                     : nullptr;
+        const PortType type = out ? out->type : PortType::Image;
+        while (items.size() > int(r.points.size())) delete items.takeLast();
+        for (int i = 0; i < int(r.points.size()); ++i) {
+            if (i >= items.size()) {
+                items << new RerouteItem(this, r.to, i, type);
+                addItem(items.back());
+            }
+            items[i]->setPos(r.points[i].x, r.points[i].y);
+        }
+        dots_.insert(key, items);
+    }
+    for (auto& items : old) qDeleteAll(items);
+    for (auto* w : wires_) updateWire(w);
 }
 
 void GraphScene::addNodeItem(const QString& id) {
@@ -108,8 +193,109 @@ void GraphScene::updateWire(ConnectionItem* wire) {
     NodeItem* a = nodes_.value(GraphModel::q(c.from.node));
     NodeItem* b = nodes_.value(GraphModel::q(c.to.node));
     if (!a || !b) return;
-    wire->setEnds(a->portScenePos(GraphModel::q(c.from.port), false),
-                  b->portScenePos(GraphModel::q(c.to.port), true));
+    QVector<QPointF> waypoints;
+    for (auto* dot : dots_.value(GraphModel::q(c.to.str()))) waypoints << dot->pos();
+    wire->setRoute(a->portScenePos(GraphModel::q(c.from.port), false), waypoints,
+                   b->portScenePos(GraphModel::q(c.to.port), true));
+}
+
+void GraphScene::rerouteMoved(RerouteItem* dot) {
+    if (auto* w = wires_.value(GraphModel::q(dot->input().str()))) updateWire(w);
+}
+
+QStringList GraphScene::selectedLayerIds() const {
+    QStringList ids;
+    for (const auto& f : model_->layer().frames)
+        if (auto* item = frames_.value(GraphModel::q(f.id)); item && item->isSelected())
+            ids << item->id();
+    for (const auto& c : model_->layer().comments)
+        if (auto* item = comments_.value(GraphModel::q(c.id)); item && item->isSelected())
+            ids << item->id();
+    return ids;
+}
+
+std::vector<std::pair<PortRef, int>> GraphScene::selectedReroutes() const {
+    std::vector<std::pair<PortRef, int>> dots;
+    for (const auto& items : dots_)
+        for (auto* dot : items)
+            if (dot->isSelected()) dots.push_back({dot->input(), dot->index()});
+    std::sort(dots.begin(), dots.end());
+    return dots;
+}
+
+void GraphScene::selectLayerItems(const QStringList& ids) {
+    for (const auto& id : ids) {
+        if (auto* f = frames_.value(id)) f->setSelected(true);
+        if (auto* c = comments_.value(id)) c->setSelected(true);
+    }
+}
+
+QString GraphScene::addFrame(QPointF scenePos) {
+    QRectF box;
+    for (const auto& id : selectedNodeIds()) box |= nodes_.value(id)->sceneBoundingRect();
+    const QRectF rect = box.isNull()
+                            ? QRectF(scenePos, QSizeF(320, 200))
+                            : box.adjusted(-24, -24 - FrameItem::kTitleHeight, 24, 24);
+    QString id;
+    const QString problem = model_->addFrame(rect, tr("Frame"), &id);
+    if (!problem.isEmpty()) emit statusMessage(problem, 6000);
+    return id;
+}
+
+QString GraphScene::addComment(QPointF scenePos) {
+    const auto text = askText(tr("Add comment"), tr("Comment:"), {}, true);
+    if (!text) return {};
+    QString id;
+    model_->addComment(scenePos, *text, &id);
+    return id;
+}
+
+QString GraphScene::addRerouteAt(QPointF scenePos) {
+    const QRectF around(scenePos - QPointF(5, 5), QSizeF(10, 10));
+    for (QGraphicsItem* item : items(around)) {
+        if (item->type() != ConnectionItem::Type) continue;
+        auto* wire = static_cast<ConnectionItem*>(item);
+        if (!wire->connection()) continue;
+        const PortRef to = wire->connection()->to;
+        return model_->addReroute(to, wire->legAt(scenePos), scenePos);
+    }
+    return tr("no wire here");
+}
+
+void GraphScene::editFrameTitle(const QString& id) {
+    const FrameData* f = model_->layer().frame(GraphModel::s(id));
+    if (!f) return;
+    const auto title = askText(tr("Rename frame"), tr("Title:"), GraphModel::q(f->title), false);
+    if (title) model_->renameFrame(id, *title);
+}
+
+void GraphScene::editCommentText(const QString& id) {
+    const CommentData* c = model_->layer().comment(GraphModel::s(id));
+    if (!c) return;
+    const auto text = askText(tr("Edit comment"), tr("Comment:"), GraphModel::q(c->text), true);
+    if (text) model_->setCommentText(id, *text);
+}
+
+void GraphScene::frameResized(const QString& id, QRectF rect) {
+    const QString problem = model_->setFrameRect(id, rect);
+    if (!problem.isEmpty()) {
+        emit statusMessage(problem, 6000);
+        syncLayer();  // back to the model's size
+    }
+}
+
+void GraphScene::mouseDoubleClickEvent(QGraphicsSceneMouseEvent* event) {
+    // A double-click on a wire (not on a node or dot above it) inserts a reroute dot.
+    if (event->button() == Qt::LeftButton) {
+        const QTransform t = views().isEmpty() ? QTransform() : views().front()->transform();
+        QGraphicsItem* top = itemAt(event->scenePos(), t);
+        if (top && top->type() == ConnectionItem::Type) {
+            addRerouteAt(event->scenePos());
+            event->accept();
+            return;
+        }
+    }
+    QGraphicsScene::mouseDoubleClickEvent(event);
 }
 
 void GraphScene::growSceneRect(const QRectF& r) {
@@ -244,14 +430,30 @@ void GraphScene::mouseReleaseEvent(QGraphicsSceneMouseEvent* event) {
 }
 
 void GraphScene::commitMoves() {
-    std::map<std::string, glm::dvec2> moved;
+    GraphModel::LayoutMove move;
+    auto vec = [](QPointF p) { return glm::dvec2(p.x(), p.y()); };
     for (auto* item : nodes_) {
         const std::string id = GraphModel::s(item->id());
-        const glm::dvec2 now(item->pos().x(), item->pos().y());
+        const glm::dvec2 now = vec(item->pos());
         if (model_->graph().hasNode(id) && model_->graph().node(id).position != now)
-            moved[id] = now;
+            move.nodes[id] = now;
     }
-    if (!moved.empty()) model_->moveNodes(moved);
+    const EditorLayer& layer = model_->layer();
+    for (const auto& f : layer.frames)
+        if (auto* item = frames_.value(GraphModel::q(f.id)); item && vec(item->pos()) != f.position)
+            move.frames[f.id] = vec(item->pos());
+    for (const auto& c : layer.comments)
+        if (auto* item = comments_.value(GraphModel::q(c.id));
+            item && vec(item->pos()) != c.position)
+            move.comments[c.id] = vec(item->pos());
+    for (const auto& r : layer.reroutes) {
+        const auto items = dots_.value(GraphModel::q(r.to.str()));
+        if (items.size() != int(r.points.size())) continue;
+        std::vector<glm::dvec2> points;
+        for (auto* dot : items) points.push_back(vec(dot->pos()));
+        if (points != r.points) move.reroutes[r.to] = points;
+    }
+    if (!move.empty()) model_->moveLayout(move);
 }
 
 void GraphScene::deleteSelection() {
@@ -265,21 +467,23 @@ void GraphScene::deleteSelection() {
             if (!nodes.contains(GraphModel::q(from)) && !nodes.contains(GraphModel::q(to)))
                 wires.push_back(w->connection()->to);
         }
-    if (!nodes.isEmpty() && !wires.empty()) model_->undoStack()->beginMacro(tr("Delete"));
-    if (!wires.empty()) model_->disconnectInputs(wires);
-    if (!nodes.isEmpty()) model_->removeNodes(nodes);
-    if (!nodes.isEmpty() && !wires.empty()) model_->undoStack()->endMacro();
+    model_->deleteItems(nodes, wires, selectedLayerIds(), selectedReroutes());
 }
 
 void GraphScene::copySelection() {
-    const QStringList ids = selectedNodeIds();
-    if (ids.isEmpty()) return;
-    const QString json = model_->copyJson(ids);
+    const QStringList ids = selectedNodeIds(), layerIds = selectedLayerIds();
+    if (ids.isEmpty() && layerIds.isEmpty()) return;
+    const QString json = model_->copyJson(ids, layerIds);
     auto* mime = new QMimeData;
     mime->setData(kGraphMime, json.toUtf8());
     mime->setText(json);  // plain text too: graphs paste into a text editor as JSON
     QApplication::clipboard()->setMimeData(mime);
-    emit statusMessage(tr("Copied %1 node(s)").arg(ids.size()), 3000);
+    emit statusMessage(layerIds.isEmpty()
+                           ? tr("Copied %1 node(s)").arg(ids.size())
+                           : tr("Copied %1 node(s), %2 frame(s)/comment(s)")
+                                 .arg(ids.size())
+                                 .arg(layerIds.size()),
+                       3000);
 }
 
 void GraphScene::cutSelection() {
@@ -302,30 +506,37 @@ QStringList GraphScene::pasteClipboard(QPointF scenePos) {
     QPointF offset(40, 40);
     try {
         const Graph g = graphFromJson(GraphModel::s(json), model_->registry(), "clipboard");
-        if (!g.nodes().empty()) {
-            double minX = INFINITY, minY = INFINITY;
-            for (const auto& n : g.nodes()) {
-                minX = std::min(minX, n.position.x);
-                minY = std::min(minY, n.position.y);
-            }
-            offset = scenePos - QPointF(minX, minY);
-        }
+        const EditorLayer layer = readEditorLayer(g);
+        double minX = INFINITY, minY = INFINITY;
+        auto take = [&](glm::dvec2 p) {
+            minX = std::min(minX, p.x);
+            minY = std::min(minY, p.y);
+        };
+        for (const auto& n : g.nodes()) take(n.position);
+        for (const auto& f : layer.frames) take(f.position);
+        for (const auto& c : layer.comments) take(c.position);
+        if (std::isfinite(minX)) offset = scenePos - QPointF(minX, minY);
     } catch (const std::exception&) {
     }
     QString error;
-    const QStringList ids = model_->paste(json, offset, &error);
+    QStringList layerIds;
+    const QStringList ids = model_->paste(json, offset, &error, &layerIds);
     if (!error.isEmpty()) emit statusMessage(tr("Paste refused: %1").arg(error), 6000);
     selectNodes(ids);
+    selectLayerItems(layerIds);
     return ids;
 }
 
 QStringList GraphScene::duplicateSelection() {
-    const QStringList ids = selectedNodeIds();
-    if (ids.isEmpty()) return {};
+    const QStringList ids = selectedNodeIds(), layerIds = selectedLayerIds();
+    if (ids.isEmpty() && layerIds.isEmpty()) return {};
     QString error;
-    const QStringList copies = model_->paste(model_->copyJson(ids), QPointF(40, 40), &error);
+    QStringList layerCopies;
+    const QStringList copies =
+        model_->paste(model_->copyJson(ids, layerIds), QPointF(40, 40), &error, &layerCopies);
     if (!error.isEmpty()) emit statusMessage(error, 6000);
     selectNodes(copies);
+    selectLayerItems(layerCopies);
     return copies;
 }
 

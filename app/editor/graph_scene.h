@@ -4,11 +4,13 @@
 // wire between ports, moving nodes, deleting, copy/paste. It never changes the graph itself.
 #include <QGraphicsScene>
 #include <QHash>
+#include <functional>
 #include <optional>
 
 #include "background_evaluator.h"
 #include "connection_item.h"
 #include "graph_model.h"
+#include "layer_items.h"
 #include "node_item.h"
 
 namespace mg {
@@ -29,6 +31,28 @@ public:
 
     QStringList selectedNodeIds() const;  // in graph order
     void selectNodes(const QStringList& ids);
+
+    // --- Frames, comments, reroute dots.
+    FrameItem* frameItem(const QString& id) const { return frames_.value(id); }
+    CommentItem* commentItem(const QString& id) const { return comments_.value(id); }
+    QVector<RerouteItem*> rerouteItems(const QString& input) const { return dots_.value(input); }
+    QStringList selectedLayerIds() const;  // frames and comments
+    std::vector<std::pair<PortRef, int>> selectedReroutes() const;
+    void selectLayerItems(const QStringList& ids);  // adds to the selection
+    // A frame around the selected nodes, or of a default size at `scenePos`. Returns its id.
+    QString addFrame(QPointF scenePos);
+    // Asks for the text (askText), then adds a comment at `scenePos`. Returns its id.
+    QString addComment(QPointF scenePos);
+    // Inserts a reroute dot on the wire under `scenePos` (what double-clicking a wire does).
+    QString addRerouteAt(QPointF scenePos);
+    void editFrameTitle(const QString& id);
+    void editCommentText(const QString& id);
+    void frameResized(const QString& id, QRectF rect);
+    void rerouteMoved(RerouteItem* dot);  // keeps its wire attached during a drag
+    // Asks the user for a text (title, label, current value, multi-line); nullopt = cancelled.
+    // Tests replace it. Default: QInputDialog.
+    std::function<std::optional<QString>(const QString&, const QString&, const QString&, bool)>
+        askText;
 
     // What a finished wire drag does: connect to the port under `scenePos`, or, over empty
     // space, ask for the node menu filtered to compatible nodes. Returns the refusal message.
@@ -56,10 +80,12 @@ protected:
     void mousePressEvent(QGraphicsSceneMouseEvent* event) override;
     void mouseMoveEvent(QGraphicsSceneMouseEvent* event) override;
     void mouseReleaseEvent(QGraphicsSceneMouseEvent* event) override;
+    void mouseDoubleClickEvent(QGraphicsSceneMouseEvent* event) override;
     void drawBackground(QPainter* painter, const QRectF& rect) override;
 
 private:
     void rebuild();
+    void syncLayer();  // frames, comments and dots follow the model's layer
     void growSceneRect(const QRectF& itemRect);
     void addNodeItem(const QString& id);
     void removeNodeItem(const QString& id);
@@ -73,6 +99,9 @@ private:
     BackgroundEvaluator* evaluator_;
     QHash<QString, NodeItem*> nodes_;
     QHash<QString, ConnectionItem*> wires_;  // by input port "node.port"
+    QHash<QString, FrameItem*> frames_;
+    QHash<QString, CommentItem*> comments_;
+    QHash<QString, QVector<RerouteItem*>> dots_;  // by input port, in wire order
 
     // The wire being dragged.
     ConnectionItem* wireItem_ = nullptr;

@@ -42,6 +42,16 @@ GraphView::GraphView(GraphScene* scene, QWidget* parent) : QGraphicsView(scene, 
             frameSelection();
     });
 
+    addFrame_ = makeAction(tr("Add F&rame"), QKeySequence(Qt::SHIFT | Qt::Key_F), [this] {
+        const QString id = scene_->addFrame(cursorScenePos());
+        if (!id.isEmpty()) {
+            scene_->clearSelection();
+            scene_->selectLayerItems({id});
+        }
+    });
+    addComment_ = makeAction(tr("Add C&omment"), QKeySequence(Qt::SHIFT | Qt::Key_C),
+                             [this] { scene_->addComment(cursorScenePos()); });
+
     connect(scene_, &GraphScene::nodeMenuRequested, this,
             [this](QPointF at, std::optional<PendingWire> wire) { openNodeMenu(at, wire); });
 }
@@ -63,6 +73,8 @@ void GraphView::frameAll() {
     for (const auto& n : scene_->model()->graph().nodes())
         if (auto* item = scene_->nodeItem(GraphModel::q(n.id)))
             box |= item->sceneBoundingRect();
+    for (const auto& f : scene_->model()->layer().frames)
+        if (auto* item = scene_->frameItem(GraphModel::q(f.id))) box |= item->sceneBoundingRect();
     if (box.isNull()) return;
     fitInView(box.adjusted(-60, -60, 60, 60), Qt::KeepAspectRatio);
     if (zoom() > 1.5) setZoom(1.5);  // a single node should not fill the screen

@@ -1,7 +1,8 @@
 #pragma once
 // GraphView: navigation and keyboard on the canvas — wheel zoom at the cursor, middle-drag
 // pan, F frames everything (or the selection), Delete removes, Tab/Space opens the node menu
-// at the cursor, Ctrl+C/X/V/D copy, cut, paste and duplicate.
+// at the cursor, Ctrl+C/X/V/D copy, cut, paste and duplicate, Shift+F adds a frame (around the
+// selection), Shift+C a comment.
 #include <QGraphicsView>
 #include <QPointer>
 #include <optional>
@@ -32,6 +33,8 @@ public:
     QAction* duplicateAction() const { return duplicate_; }
     QAction* deleteAction() const { return delete_; }
     QAction* frameAction() const { return frame_; }
+    QAction* addFrameAction() const { return addFrame_; }
+    QAction* addCommentAction() const { return addComment_; }
 
 protected:
     bool event(QEvent* event) override;  // Tab must reach us before focus handling
@@ -46,7 +49,7 @@ private:
     QPointer<NodeMenu> menu_;
     bool panning_ = false;
     QPoint panLast_;
-    QAction *copy_, *cut_, *paste_, *duplicate_, *delete_, *frame_;
+    QAction *copy_, *cut_, *paste_, *duplicate_, *delete_, *frame_, *addFrame_, *addComment_;
 };
 
 }  // namespace mg

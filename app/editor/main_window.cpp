@@ -64,6 +64,7 @@ MainWindow::MainWindow(const NodeRegistry& registry, QWidget* parent) : QMainWin
 
     buildDocks();
     buildMenus();
+    presets_->setRegistry(&registry);
 
     computingLabel_ = new QLabel(this);
     cacheLabel_ = new QLabel(this);
@@ -90,6 +91,10 @@ MainWindow::MainWindow(const NodeRegistry& registry, QWidget* parent) : QMainWin
     connect(imageView_, &ImageView::portChosen, evaluator_, &BackgroundEvaluator::setViewed);
     connect(evaluator_, &BackgroundEvaluator::viewedResultReady, this, [this] {
         imageView_->setData(evaluator_->viewedValue(), evaluator_->viewedError());
+        const auto& port = evaluator_->viewed();
+        viewport3d_->setData(evaluator_->viewedValue(),
+                             port ? GraphModel::q(port->str()) : QString(),
+                             evaluator_->viewedError());
     });
     connect(model_->undoStack(), &QUndoStack::cleanChanged, this, &MainWindow::updateTitle);
     connect(model_->undoStack(), &QUndoStack::indexChanged, this, &MainWindow::updateTitle);
@@ -135,6 +140,7 @@ void MainWindow::buildDocks() {
     imageView_ = new ImageView(this);
     exposed_ = new ExposedPanel(model_, this);
     presets_ = new PresetBrowser(this);
+    viewport3d_ = new ViewportPanel(this);
     history_ = new QUndoView(model_->undoStack(), this);
     history_->setEmptyLabel(tr("<opened>"));
 
@@ -156,13 +162,16 @@ void MainWindow::buildDocks() {
     auto* exposed = dock(exposed_, tr("Exposed"), "exposed", Qt::RightDockWidgetArea);
     auto* history = dock(history_, tr("History"), "history", Qt::RightDockWidgetArea);
     auto* presets = dock(presets_, tr("Presets"), "presets", Qt::LeftDockWidgetArea);
+    view3dDock_ = dock(viewport3d_, tr("3D View"), "view3d", Qt::LeftDockWidgetArea);
+    splitDockWidget(presets, view3dDock_, Qt::Vertical);
     splitDockWidget(view2d, inspector, Qt::Vertical);
     tabifyDockWidget(inspector, exposed);
     tabifyDockWidget(exposed, history);
     inspector->raise();
     resizeDocks({view2d, inspector}, {460, 420}, Qt::Vertical);
     resizeDocks({view2d}, {470}, Qt::Horizontal);
-    resizeDocks({presets}, {150}, Qt::Horizontal);
+    resizeDocks({presets}, {420}, Qt::Horizontal);
+    resizeDocks({presets, view3dDock_}, {260, 600}, Qt::Vertical);
 }
 
 void MainWindow::buildMenus() {
@@ -200,6 +209,8 @@ void MainWindow::buildMenus() {
     edit->addSeparator();
     edit->addAction(tr("Add &Node…  (Tab)"), this,
                     [this] { view_->openNodeMenu(view_->cursorScenePos()); });
+    edit->addAction(view_->addFrameAction());
+    edit->addAction(view_->addCommentAction());
 
     QMenu* viewMenu = menuBar()->addMenu(tr("&View"));
     viewMenu->addAction(view_->frameAction());
@@ -213,6 +224,7 @@ void MainWindow::buildMenus() {
         scene_->update();
     });
     viewMenu->addSeparator();
+    view3dDock_->toggleViewAction()->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_3));
     for (QDockWidget* d : findChildren<QDockWidget*>()) viewMenu->addAction(d->toggleViewAction());
 }
 

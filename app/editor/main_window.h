@@ -18,7 +18,9 @@
 #include "image_view.h"
 #include "inspector.h"
 #include "preset_browser.h"
+#include "viewport_panel.h"
 
+class QDockWidget;
 class QMenu;
 class QUndoView;
 
@@ -44,6 +46,8 @@ public:
     ImageView* imageView() const { return imageView_; }
     ExposedPanel* exposedPanel() const { return exposed_; }
     PresetBrowser* presetBrowser() const { return presets_; }
+    ViewportPanel* viewport3d() const { return viewport3d_; }
+    QDockWidget* viewport3dDock() const { return view3dDock_; }
     const QString& filePath() const { return filePath_; }
 
     // File operations; they return an error message (empty on success) and never prompt.
@@ -103,6 +107,8 @@ private:
     ImageView* imageView_;
     ExposedPanel* exposed_;
     PresetBrowser* presets_;
+    ViewportPanel* viewport3d_;
+    QDockWidget* view3dDock_ = nullptr;
     QUndoView* history_;
     QMenu* recentMenu_ = nullptr;
     QLabel *computingLabel_, *cacheLabel_, *timeLabel_;

@@ -1,7 +1,9 @@
 // Files: save/open round trip, title and modified state, the unsaved prompt, autosave and
 // crash recovery, presets, and the scriptable start with --screenshot (the real executable).
+#include <QListWidget>
 #include <QProcess>
 #include <QSettings>
+#include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -173,6 +175,57 @@ private slots:
         p.start(exe, {graph, "--view", "nosuchnode.out", "--screenshot", bad});
         QVERIFY(p.waitForFinished(120000));
         QCOMPARE(p.exitCode(), 1);
+    }
+
+    void presetBrowser_rendersThumbnail_cachedByContentHash() {
+        // A tiny preset without a PNG beside it, in a presets folder of its own.
+        QTemporaryDir dir;
+        const QString file = dir.filePath("tiny.mgraph");
+        Graph g(builtinRegistry());
+        g.addNode("density.perlin", "density");
+        saveGraph(g, file.toStdString());
+        qputenv("MESOGRAPH_PRESETS", dir.path().toUtf8());
+        const QString cached = PresetBrowser::cachedThumbnailPath(file);
+        QFile::remove(cached);
+        {
+            PresetBrowser browser;
+            QSignalSpy rendered(&browser, &PresetBrowser::thumbnailRendered);
+            browser.setRegistry(&builtinRegistry());
+            QVERIFY(browser.isRenderingThumbnails());  // off the UI thread
+            QTRY_VERIFY_WITH_TIMEOUT(!browser.isRenderingThumbnails(), 60000);
+            QVERIFY(rendered.count() >= 1);
+            QCOMPARE(rendered.front().front().toString(), file);
+            const QImage thumb(cached);
+            QVERIFY(!thumb.isNull());
+            // The density noise, not a blank square.
+            int lo = 255, hi = 0;
+            for (int y = 0; y < thumb.height(); ++y)
+                for (int x = 0; x < thumb.width(); ++x) {
+                    lo = std::min(lo, qGray(thumb.pixel(x, y)));
+                    hi = std::max(hi, qGray(thumb.pixel(x, y)));
+                }
+            QVERIFY(hi - lo > 40);
+            QCOMPARE(browser.presetFiles().front(), QFileInfo(file).absoluteFilePath());
+            // The list shows it in place of the placeholder.
+            const QImage icon = browser.list()->item(0)->icon().pixmap(thumb.size()).toImage();
+            QCOMPARE(icon.size(), thumb.size());
+            const QPoint centre(thumb.width() / 2, thumb.height() / 2);
+            QCOMPARE(qGray(icon.pixel(centre)), qGray(thumb.pixel(centre)));
+        }
+        {
+            // Next time it comes from the cache: nothing is rendered again.
+            PresetBrowser browser;
+            QSignalSpy rendered(&browser, &PresetBrowser::thumbnailRendered);
+            browser.setRegistry(&builtinRegistry());
+            QTRY_VERIFY_WITH_TIMEOUT(!browser.isRenderingThumbnails(), 60000);
+            QCOMPARE(rendered.count(), 0);
+        }
+        // An edited preset has another hash: its thumbnail is due again.
+        g.setParam("density", "scale", 9ll);
+        saveGraph(g, file.toStdString());
+        QVERIFY(PresetBrowser::cachedThumbnailPath(file) != cached);
+        QVERIFY(!QFileInfo::exists(PresetBrowser::cachedThumbnailPath(file)));
+        qunsetenv("MESOGRAPH_PRESETS");
     }
 };
 

@@ -79,6 +79,30 @@ private slots:
         QVERIFY(graphToJson(d).find("\"description\": \"Fine calf\"") != std::string::npos);
     }
 
+    void editorLayoutIsKeptWithoutWarning() {
+        // The editor's frames, comments and reroute dots (docs/editor.md) live in a top-level
+        // "editor" object: documented, so kept byte for byte and not warned about.
+        const std::string json = R"({"format":"mesograph-graph","version":1,"nodes":[
+            {"id":"a","type":"test.source"},{"id":"b","type":"test.scale"}],
+            "connections":[{"from":"a.out","to":"b.in"}],
+            "editor":{"frames":[{"id":"frame1","title":"Pattern","color":"#3d5a80",
+                                 "rect":[-20,-40,400,200.5]}],
+                      "comments":[{"id":"comment1","text":"tiles","position":[5,6],"width":180}],
+                      "reroutes":[{"from":"a.out","to":"b.in","points":[[100,30.25]]}]}})";
+        std::vector<std::string> warnings;
+        Graph g = graphFromJson(json, registry, "e.mgraph", &warnings);
+        QVERIFY(warnings.empty());
+        const std::string out = graphToJson(g);
+        QVERIFY(out.find("\"title\": \"Pattern\"") != std::string::npos);
+        QVERIFY(out.find("30.25") != std::string::npos);
+        Graph back = graphFromJson(out, registry, "again", &warnings);
+        QVERIFY(warnings.empty());
+        QVERIFY(back == g);
+        QCOMPARE(graphToJson(back), out);
+        // A file without the object is written exactly as before (no empty "editor" key).
+        QVERIFY(graphToJson(sample()).find("\"editor\"") == std::string::npos);
+    }
+
     void saveIsAtomicAndLoadResolvesRelativeFiles() {
         QTemporaryDir dir;
         const std::filesystem::path path = dir.filePath("g.mgraph").toStdString();
