@@ -6,6 +6,7 @@
 #include <QJsonObject>
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -400,6 +401,58 @@ std::vector<uint16_t> kmeans(const RowMatF& features, int k, uint64_t seed, int 
     return assign;
 }
 
+// One local-PCA step (Kambhatla & Leen 1997; Müller et al. 2003 for BTFs): the residual of
+// texel x in cluster k is ‖x − μ_k‖² − ‖B_kᵀ(x − μ_k)‖² (B_k orthonormal); every texel moves
+// to the cluster of the smallest residual (ties: the lower index). Texels are independent, so
+// the result does not depend on the thread count. Returns whether any texel moved.
+bool reassignToBestSubspace(const std::vector<DatabaseMaterialSource>& materials, int abrdf,
+                            const StreamingGroupPca::Result& clusters,
+                            const std::vector<uint64_t>& offsets, std::vector<uint16_t>& assign,
+                            const CancelToken* cancel) {
+    const int k = int(clusters.basis.size());
+    std::vector<Eigen::RowVectorXf> means(static_cast<size_t>(k));
+    for (int g = 0; g < k; ++g)
+        means[size_t(g)] =
+            Eigen::Map<const Eigen::RowVectorXd>(clusters.mean[size_t(g)].data(), abrdf)
+                .cast<float>();
+    constexpr size_t kBlock = 256;
+    RowMatF x(Eigen::Index(kBlock), abrdf);
+    std::atomic<bool> moved{false};
+    for (size_t m = 0; m < materials.size(); ++m) {
+        const Btf& btf = *materials[m].btf;
+        const size_t n = size_t(btf.width()) * size_t(btf.height());
+        for (size_t t0 = 0; t0 < n; t0 += kBlock) {
+            if (cancel) cancel->checkCancelled();
+            const size_t t1 = std::min(n, t0 + kBlock);
+            loadBlock(btf, t0, t1, x.data(), abrdf);
+            parallelFor(0, int64_t(t1 - t0), kRowChunk, [&](int64_t a, int64_t b) {
+                Eigen::RowVectorXf y(abrdf);
+                for (int64_t i = a; i < b; ++i) {
+                    int best = 0;
+                    double bestResidual = std::numeric_limits<double>::max();
+                    for (int g = 0; g < k; ++g) {
+                        if (clusters.count[size_t(g)] == 0) continue;
+                        y = x.row(i) - means[size_t(g)];
+                        const double residual =
+                            double(y.squaredNorm()) -
+                            double((y * clusters.basis[size_t(g)]).squaredNorm());
+                        if (residual < bestResidual) {
+                            bestResidual = residual;
+                            best = g;
+                        }
+                    }
+                    uint16_t& slot = assign[offsets[m] + t0 + size_t(i)];
+                    if (slot != uint16_t(best)) {
+                        slot = uint16_t(best);
+                        moved.store(true, std::memory_order_relaxed);
+                    }
+                }
+            });
+        }
+    }
+    return moved.load();
+}
+
 std::string hex(uint64_t v) {
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
@@ -424,6 +477,8 @@ BtfDatabase buildBtfDatabase(const std::vector<DatabaseMaterialSource>& material
     if (options.blockTexels < 1) throw Error("BTF database: block_texels must be ≥ 1");
     if (options.powerIterations < 0 || options.powerIterations > 8)
         throw Error("BTF database: power iterations must be in [0, 8]");
+    if (options.refineIterations < 0 || options.refineIterations > 16)
+        throw Error("BTF database: refine_iterations must be in [0, 16]");
     const Btf& first = *materials[0].btf;
     for (const auto& m : materials) {
         if (!m.btf) throw Error("BTF database: material '" + m.name + "' has no BTF");
@@ -486,20 +541,32 @@ BtfDatabase buildBtfDatabase(const std::vector<DatabaseMaterialSource>& material
     report(0.5f);
 
     int iterations = 0;
-    const std::vector<uint16_t> assign =
+    std::vector<uint16_t> assign =
         kmeans(features, options.clusters, options.seed, options.kmeansIterations, iterations,
                cancel);
     const int k = std::min<int>(options.clusters, int(rows));
     features.resize(0, 0);
     report(0.55f);
 
-    // 3. PCA of the original ABRDFs per cluster (progress 0.55 – 0.95).
+    // 3. PCA of the original ABRDFs per cluster (progress 0.55 – 0.95), then local-PCA
+    //    refinement: every texel moves to the cluster whose mean + basis reconstructs it best,
+    //    and the clusters' PCAs are recomputed.
     const int c = std::min(options.components, abrdf);
     std::vector<uint64_t> offsets;
     for (int i = 0; i <= nMat; ++i) offsets.push_back(pca.rowOffset(size_t(i)));
-    auto perCluster = pca.run(
-        k, c, [&](size_t material, uint64_t t) { return int(assign[offsets[material] + t]); },
-        options.seed + 1, [&](float f) { report(0.55f + 0.4f * f); });
+    const int rounds = 1 + options.refineIterations;
+    auto clusterPca = [&](int round) {
+        const float f0 = 0.55f + 0.4f * float(round) / float(rounds);
+        return pca.run(
+            k, c, [&](size_t material, uint64_t t) { return int(assign[offsets[material] + t]); },
+            options.seed + 1, [&](float f) { report(f0 + 0.4f * f / float(rounds)); });
+    };
+    auto perCluster = clusterPca(0);
+    for (int round = 1; round < rounds; ++round) {
+        if (!reassignToBestSubspace(materials, abrdf, perCluster, offsets, assign, cancel))
+            break;
+        perCluster = clusterPca(round);
+    }
 
     BtfDatabase::Tables t;
     t.lights = first.lights();
@@ -702,8 +769,10 @@ DatabaseManifest parseDatabaseManifest(const std::string& json, const std::strin
     if (root.contains("options")) {
         if (!root["options"].isObject()) manifestError(file, "options", "expected an object");
         const QJsonObject o = root["options"].toObject();
-        static const char* const known[] = {"eigen_images", "clusters",  "components",
-                                            "block_texels", "power_iterations", "seed"};
+        static const char* const known[] = {"eigen_images",     "clusters",
+                                            "components",       "block_texels",
+                                            "power_iterations", "refine_iterations",
+                                            "seed"};
         for (auto it = o.begin(); it != o.end(); ++it)
             if (std::none_of(std::begin(known), std::end(known),
                              [&](const char* k) { return it.key() == k; }))
@@ -714,6 +783,8 @@ DatabaseManifest parseDatabaseManifest(const std::string& json, const std::strin
         opt.components = readOption(o, "components", opt.components, 0, 64, file);
         opt.blockTexels = readOption(o, "block_texels", opt.blockTexels, 1, 1 << 20, file);
         opt.powerIterations = readOption(o, "power_iterations", opt.powerIterations, 0, 8, file);
+        opt.refineIterations =
+            readOption(o, "refine_iterations", opt.refineIterations, 0, 16, file);
         opt.seed = uint64_t(readOption(o, "seed", int(opt.seed), 0, 1 << 30, file));
     }
     return man;
@@ -751,7 +822,7 @@ std::string hashManifestInputs(const DatabaseManifest& manifest) {
     for (const auto& t : manifest.traits) h.add(t);
     const auto& o = manifest.options;
     h.add(o.eigenImages).add(o.clusters).add(o.components).add(o.blockTexels)
-        .add(o.powerIterations).add(o.seed);
+        .add(o.powerIterations).add(o.refineIterations).add(o.seed);
     for (const auto& m : manifest.materials) {
         h.add(m.name);
         for (float s : m.traits) h.add(s);

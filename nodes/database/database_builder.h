@@ -6,7 +6,9 @@
 //      orthonormal basis of the union of all materials' PCA spaces (so Euclidean distances there
 //      are distances between reconstructed ABRDFs), then k-means (k-means++ seeding with a fixed
 //      seed, Lloyd iterations) into `clusters` clusters shared by all materials;
-//   3. PCA of the ORIGINAL ABRDFs of each cluster, keeping `components` components.
+//   3. PCA of the ORIGINAL ABRDFs of each cluster, keeping `components` components; then
+//      `refineIterations` local-PCA rounds: every texel moves to the cluster whose mean and
+//      basis reconstruct it with the least error, and the cluster PCAs are recomputed.
 //
 // Streaming: every PCA is a randomized SVD (Halko, Martinsson & Tropp 2011) computed in passes
 // over texel blocks: mean, sketch Z = Xcᵀ Ω, `powerIterations` × (W = Xc Q, Z = Xcᵀ W), final
@@ -42,6 +44,7 @@ struct DatabaseBuildOptions {
     int blockTexels = 256;     // texels read per block
     int powerIterations = 1;   // randomized SVD power iterations
     int kmeansIterations = 40; // upper bound on Lloyd iterations
+    int refineIterations = 1;  // local-PCA rounds: reassign texels to their best cluster, redo PCA
     uint64_t seed = 1;
 };
 

@@ -1,6 +1,7 @@
 #include "nodes/database/leather_demo.h"
 
 #include <cstdio>
+#include <system_error>
 
 #include "graph/error.h"
 #include "graph/hash.h"
@@ -90,13 +91,17 @@ Image leatherHeightfield(const LeatherRecipe& recipe, int size, Image* albedo) {
 
 std::vector<DatabaseMaterialSource> acquireLeatherMaterials(int size, const std::string& sampling,
                                                             const CancelToken* cancel,
-                                                            const ProgressFn& progress) {
+                                                            const ProgressFn& progress,
+                                                            float grainScale) {
     if (size < 16 || size > 1024) throw Error("leather demo: size must be in [16, 1024]");
+    if (!(grainScale > 0) || grainScale > 16)
+        throw Error("leather demo: grain scale must be in (0, 16]");
     const AngularSampling dirs = samplingByName(sampling);
     const auto recipes = leatherRecipes();
     std::vector<DatabaseMaterialSource> out;
     for (size_t i = 0; i < recipes.size(); ++i) {
-        const auto& r = recipes[i];
+        LeatherRecipe r = recipes[i];
+        r.grainDepth *= grainScale;
         Image albedo;
         Image height = leatherHeightfield(r, size, &albedo);
         AcquireParams ap;
@@ -118,19 +123,22 @@ std::vector<DatabaseMaterialSource> acquireLeatherMaterials(int size, const std:
 }
 
 DatabaseBuildOptions leatherDemoBuildOptions() {
+    // At 64² and Bonn 81 the cluster tables dominate the size: K = 4, C = 8 is 520:1 (K = 8:
+    // 295:1) at the same error as K = 2, C = 16 (docs/results.md, "Database compression").
     DatabaseBuildOptions o;
     o.eigenImages = 32;
-    o.clusters = 8;
+    o.clusters = 4;
     o.components = 8;
+    o.refineIterations = 1;
     return o;
 }
 
 std::string leatherDemoInputsHash(int size, const std::string& sampling,
-                                  const DatabaseBuildOptions& o) {
+                                  const DatabaseBuildOptions& o, float grainScale) {
     Hasher h;
-    h.add("leather-demo").add(kDemoVersion).add(size).add(sampling);
+    h.add("leather-demo").add(kDemoVersion).add(size).add(sampling).add(grainScale);
     h.add(o.eigenImages).add(o.clusters).add(o.components).add(o.blockTexels)
-        .add(o.powerIterations).add(o.seed);
+        .add(o.powerIterations).add(o.refineIterations).add(o.seed);
     for (const auto& r : leatherRecipes()) {
         h.add(r.name).add(r.imitation).add(r.sites).add(r.siteLength).add(r.regularity)
             .add(r.crackWidth).add(r.grainDepth).add(r.albedo.x).add(r.albedo.y).add(r.albedo.z)
@@ -140,6 +148,40 @@ std::string leatherDemoInputsHash(int size, const std::string& sampling,
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h.value()));
     return buf;
+}
+
+BtfDatabase buildLeatherDemoDatabase(int size, const std::string& sampling,
+                                     const CancelToken* cancel, const ProgressFn& progress,
+                                     std::vector<DatabaseMaterialSource>* sourcesOut,
+                                     float grainScale) {
+    const DatabaseBuildOptions options = leatherDemoBuildOptions();
+    // Acquisition is about a third of the work, the build the rest.
+    auto sources = acquireLeatherMaterials(
+        size, sampling, cancel, [&](float f) { if (progress) progress(0.3f * f); }, grainScale);
+    BtfDatabase db = buildBtfDatabase(sources, leatherTraitNames(), options, cancel,
+                                      [&](float f) {
+                                          if (progress) progress(0.3f + 0.7f * f);
+                                      });
+    BtfDatabase::Tables t = db.copyTables();
+    t.build.inputsHash = leatherDemoInputsHash(size, sampling, options, grainScale);
+    if (sourcesOut) *sourcesOut = std::move(sources);
+    return BtfDatabase(std::move(t));
+}
+
+std::shared_ptr<const BtfDatabase> openOrBuildLeatherDemo(const std::filesystem::path& path,
+                                                          int size, const std::string& sampling,
+                                                          const CancelToken* cancel,
+                                                          const ProgressFn& progress,
+                                                          bool* built) {
+    if (built) *built = false;
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec)) return BtfDatabase::open(path);
+    auto db = std::make_shared<const BtfDatabase>(
+        buildLeatherDemoDatabase(size, sampling, cancel, progress));
+    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+    db->write(path);
+    if (built) *built = true;
+    return db;
 }
 
 }  // namespace mg

@@ -3,6 +3,7 @@
 // from procedural crack heightfields (polyline sites → Voronoi cracks, nodes/procedural) with
 // different BRDFs, each with trait scores. Ground truth for the database builder and the blend.
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,9 +37,12 @@ std::vector<LeatherRecipe> leatherRecipes();
 Image leatherHeightfield(const LeatherRecipe& recipe, int size, Image* albedo = nullptr);
 
 // Acquires every recipe at size × size with `sampling` ("bonn81", "small" or a JSON file).
+// `grainScale` multiplies every recipe's grain depth (1: the demo; docs/results.md uses 0.25
+// to show how the compression error depends on the meso-structure depth).
 std::vector<DatabaseMaterialSource> acquireLeatherMaterials(int size, const std::string& sampling,
                                                             const CancelToken* cancel = nullptr,
-                                                            const ProgressFn& progress = {});
+                                                            const ProgressFn& progress = {},
+                                                            float grainScale = 1.0f);
 
 // The build options of the demo database (tuned for the demo's size; docs/database.md).
 DatabaseBuildOptions leatherDemoBuildOptions();
@@ -46,6 +50,23 @@ DatabaseBuildOptions leatherDemoBuildOptions();
 // Hash of everything the demo database depends on (recipes, size, sampling, options, code
 // version): the demo skips the build when the output records the same hash.
 std::string leatherDemoInputsHash(int size, const std::string& sampling,
-                                  const DatabaseBuildOptions& options);
+                                  const DatabaseBuildOptions& options, float grainScale = 1.0f);
+
+// Acquires the demo materials and builds the demo database (the inputs hash recorded), i.e.
+// what `mesograph-cli db demo` writes. `sources` (if given) receives the acquired materials.
+BtfDatabase buildLeatherDemoDatabase(int size, const std::string& sampling,
+                                     const CancelToken* cancel = nullptr,
+                                     const ProgressFn& progress = {},
+                                     std::vector<DatabaseMaterialSource>* sources = nullptr,
+                                     float grainScale = 1.0f);
+
+// The database at `path` when the file exists (whatever it holds: a user's database is never
+// overwritten); otherwise the demo database of (size, sampling) is built and written there
+// (atomically, folders created). `built` (if given) says which happened.
+std::shared_ptr<const BtfDatabase> openOrBuildLeatherDemo(const std::filesystem::path& path,
+                                                          int size, const std::string& sampling,
+                                                          const CancelToken* cancel = nullptr,
+                                                          const ProgressFn& progress = {},
+                                                          bool* built = nullptr);
 
 }  // namespace mg

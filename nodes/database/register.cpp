@@ -1,9 +1,13 @@
 // Node bindings of the BTF database family: database.source (open a .mgdb file),
 // database.material (one material as a Btf) and database.blend (trait sliders → blended
 // synthesized BTF). The algorithms live in btf_database.h and database_blend.h.
+#include <filesystem>
+#include <system_error>
+
 #include "nodes/btf/btf_data.h"
 #include "nodes/database/btf_database.h"
 #include "nodes/database/database_blend.h"
+#include "nodes/database/leather_demo.h"
 #include "nodes/register_all.h"
 
 namespace mg {
@@ -18,12 +22,36 @@ NodeDef sourceNode() {
     d.type = "database.source";
     d.label = "BTF Database";
     d.category = "BTF database";
-    d.description = "Opens a jointly compressed BTF database (.mgdb, memory-mapped).";
+    d.description =
+        "Opens a jointly compressed BTF database (.mgdb, memory-mapped). With 'build demo' on, "
+        "a missing file is created first as the synthetic leather demo database (what "
+        "`mesograph-cli db demo -o FILE` writes; minutes at 64² Bonn 81).";
     d.outputs = {{"database", PortType::BtfDatabase, false, "the database"}};
-    d.params = {ParamSpec::fileParam("file").withLabel("File").describe(".mgdb file to open")};
+    d.params = {
+        ParamSpec::fileParam("file").withLabel("File").describe(".mgdb file to open"),
+        ParamSpec::boolParam("build_demo", false).withLabel("Build demo if missing")
+            .describe("if the file does not exist, build the leather demo database there"),
+        ParamSpec::intParam("demo_size", 64, 16, 512).withLabel("Demo size")
+            .describe("texels per side of the demo materials (when building)"),
+        ParamSpec::enumParam("demo_sampling", {"bonn81", "small"}, "bonn81")
+            .withLabel("Demo sampling")
+            .describe("directions of the demo materials: Bonn 81 × 81 or 13 × 13"),
+    };
     d.compute = [](ComputeContext& ctx) {
         const std::string file = ctx.getFile("file");
         if (file.empty()) throw Error("parameter 'file' is empty");
+        std::error_code ec;
+        if (!std::filesystem::exists(file, ec)) {
+            if (!ctx.getBool("build_demo"))
+                throw Error("database file '" + file + "' does not exist: create it with "
+                            "`mesograph-cli db demo -o " + file + "` (or turn on 'build_demo')");
+            ctx.setOutput("database",
+                          openOrBuildLeatherDemo(file, int(ctx.getInt("demo_size")),
+                                                 ctx.getString("demo_sampling"),
+                                                 &ctx.cancelToken(),
+                                                 [&ctx](float f) { ctx.progress(f); }));
+            return;
+        }
         ctx.setOutput("database", BtfDatabase::open(file));
     };
     return d;

@@ -179,6 +179,53 @@ private slots:
         QVERIFY(ej.relative() <= es.relative() * 1.001);
     }
 
+    // Local-PCA rounds (texels move to the cluster whose subspace reconstructs them best, then
+    // the cluster PCAs are redone) lower the error at the same size.
+    void localPcaRefinementLowersTheError() {
+        const auto mats = smallLeathers(24);
+        DatabaseBuildOptions o;
+        o.eigenImages = 16;
+        o.clusters = 6;
+        o.components = 4;
+        auto total = [&](const BtfDatabase& db) {
+            ReconstructionError e;
+            for (int i = 0; i < db.materialCount(); ++i) {
+                auto ei = databaseReconstructionError(db, i, *mats[size_t(i)].btf);
+                e.squaredError += ei.squaredError;
+                e.squaredReference += ei.squaredReference;
+            }
+            return e.relative();
+        };
+        o.refineIterations = 0;
+        const BtfDatabase plain = buildBtfDatabase(mats, leatherTraitNames(), o);
+        o.refineIterations = 2;
+        const BtfDatabase refined = buildBtfDatabase(mats, leatherTraitNames(), o);
+        QCOMPARE(refined.compressedBytes(), plain.compressedBytes());
+        int moved = 0;
+        for (int i = 0; i < plain.materialCount(); ++i)
+            for (size_t t = 0; t < 24 * 24; ++t)
+                moved += plain.clusterOf(i, t) != refined.clusterOf(i, t) ? 1 : 0;
+        QVERIFY(moved > 0);
+        const double e0 = total(plain), e2 = total(refined);
+        qInfo("k-means clusters %.4f, after 2 local-PCA rounds %.4f (%d texels moved)", e0, e2,
+              moved);
+        QVERIFY2(e2 < e0 * 0.995, qPrintable(QString("%1 vs %2").arg(e2).arg(e0)));
+
+        // The manifest option.
+        const std::string json = R"({"traits": ["t"], "materials": [{"name": "a",
+            "file": "a.mgbtf", "traits": {"t": 0}}], "options": {"refine_iterations": 3}})";
+        QCOMPARE(parseDatabaseManifest(json, "m.json", "/tmp").options.refineIterations, 3);
+        try {
+            parseDatabaseManifest(
+                R"({"traits": [], "materials": [{"name": "a", "file": "a.mgbtf", "traits": {}}],
+                    "options": {"refine_iterations": 17}})", "m.json", "/tmp");
+            QFAIL("expected an error");
+        } catch (const Error& e) {
+            QVERIFY2(QString(e.what()).contains("options.refine_iterations: must be in [0, 16]"),
+                     e.what());
+        }
+    }
+
     void deterministicAcrossThreadsAndBlocks() {
         const auto mats = smallLeathers(16);
         DatabaseBuildOptions o;
