@@ -188,8 +188,9 @@ private slots:
 
     // Smoothness of the crack heightfield: with equal counts the largest per-texel change
     // between frames shrinks with the step over the whole sweep [0, 1]; with different counts
-    // it does inside (0, 1) (at t = 0⁺ crack.voronoi's spacing jumps: it is normalised by the
-    // site count; see docs/morph-fit.md).
+    // the mean change does over (0, 1), and the first step from t = 0 shrinks with Δt because
+    // spawned sites enter crack.voronoi with their faded depth as presence (weighted cells,
+    // spacing normalised by the summed presence) instead of appearing at once.
     void heightfieldChangesSmoothly() {
         CrackParams cp;
         cp.resolution = 128;
@@ -215,6 +216,15 @@ private slots:
               uf.maxStep, uc.meanStep, uf.meanStep);
         QVERIFY(uc.maxStep < 0.8 * amplitude);
         QVERIFY(uf.meanStep < 0.4 * uc.meanStep);
+        // The first frame after t = 0, where the spawned sites start to fade in.
+        const Image start = computeVoronoiCracks(morphSites(a, c, unequal, 0.0), cp).height;
+        const double firstCoarse = maxAbsDiff(
+            start, computeVoronoiCracks(morphSites(a, c, unequal, 0.1), cp).height);
+        const double firstFine = maxAbsDiff(
+            start, computeVoronoiCracks(morphSites(a, c, unequal, 0.025), cp).height);
+        qInfo("40 → 52 sites, first step from t = 0: max %.3f (Δt 0.1) → %.3f (Δt 0.025)",
+              firstCoarse, firstFine);
+        QVERIFY(firstFine < 0.6 * firstCoarse);
     }
 
     void deterministicForAnyThreadCount() {
