@@ -19,11 +19,13 @@
 #include <QSettings>
 #include <QStandardPaths>
 #include <QStatusBar>
+#include <QThread>
 #include <QUndoView>
 #include <QUuid>
 
 #include "graph/atomic_file.h"
 #include "graph/graph_file.h"
+#include "export_dialog.h"
 
 namespace mg {
 
@@ -129,6 +131,8 @@ MainWindow::MainWindow(const NodeRegistry& registry, QWidget* parent) : QMainWin
 }
 
 MainWindow::~MainWindow() {
+    // An export in flight finishes writing (its files are written atomically either way).
+    if (exportThread_) exportThread_->wait();
     // The panels die before the scene: nothing may call back into them.
     disconnect(scene_, nullptr, this, nullptr);
     disconnect(evaluator_, nullptr, this, nullptr);
@@ -186,6 +190,8 @@ void MainWindow::buildMenus() {
     file->addAction(tr("&Save"), QKeySequence::Save, this, [this] { saveDialog(false); });
     file->addAction(tr("Save &As…"), QKeySequence::SaveAs, this, [this] { saveDialog(true); });
     file->addAction(tr("Save as &Preset…"), this, &MainWindow::savePresetDialog);
+    file->addAction(tr("&Export Material…"), QKeySequence(tr("Ctrl+E")), this,
+                    &MainWindow::exportDialog);
     file->addSeparator();
     file->addAction(tr("&Quit"), QKeySequence::Quit, this, &QWidget::close);
 
@@ -532,6 +538,63 @@ QImage MainWindow::screenshot() {
     updateStatus();
     QCoreApplication::processEvents();
     return grab().toImage();
+}
+
+QString MainWindow::startExport(const ExportRequest& request) {
+    if (exportThread_) return tr("An export is still running");
+    const std::optional<PortRef>& port = evaluator_->viewed();
+    if (!port) return tr("Nothing to export: show an output in the 2D view first");
+    const DataPtr value = evaluator_->viewedValue();
+    const QString what = tr("output %1").arg(GraphModel::q(port->str()));
+    if (!value) {
+        const QString error = evaluator_->viewedError();
+        return error.isEmpty() ? tr("The %1 has no value yet").arg(what)
+                               : tr("The %1 failed: %2").arg(what, error);
+    }
+    const PortType type = value->portType();
+    if (type != PortType::Image && type != PortType::Btf)
+        return tr("The %1 is a %2; export takes images and BTFs")
+            .arg(what, QString::fromUtf8(portTypeName(type).data(), int(portTypeName(type).size())));
+    statusBar()->showMessage(tr("Exporting %1…").arg(what));
+    exportThread_ = QThread::create([this, value, type, what, request] {
+        bool ok = true;
+        QString message;
+        try {
+            const ExportSummary summary =
+                exportGraphValue(*value, type, what.toStdString(), request);
+            QStringList lines;
+            for (const std::string& l : summary.written) lines << GraphModel::q(l);
+            for (const std::string& w : summary.warnings) lines << tr("warning: ") + GraphModel::q(w);
+            message = lines.join('\n');
+        } catch (const std::exception& e) {
+            ok = false;
+            message = QString::fromUtf8(e.what());
+        }
+        QMetaObject::invokeMethod(this, [this, ok, message] {
+            exportThread_->wait();
+            exportThread_->deleteLater();
+            exportThread_ = nullptr;
+            statusBar()->showMessage(ok ? tr("Exported: %1").arg(message.section('\n', 0, 0))
+                                        : tr("Export failed: %1").arg(message),
+                                     8000);
+            emit exportFinished(ok, message);
+        }, Qt::QueuedConnection);
+    });
+    exportThread_->start(QThread::LowPriority);
+    return {};
+}
+
+void MainWindow::exportDialog() {
+    const std::optional<PortRef>& port = evaluator_->viewed();
+    const DataPtr value = evaluator_->viewedValue();
+    const bool isBtf = value && value->portType() == PortType::Btf;
+    const QString folder = filePath_.isEmpty() ? QDir::currentPath()
+                                               : QFileInfo(filePath_).absolutePath() + "/export";
+    ExportDialog dialog(isBtf, port ? GraphModel::q(port->node) : QStringLiteral("material"),
+                        folder, this);
+    if (dialog.exec() != QDialog::Accepted) return;
+    const QString error = startExport(dialog.request());
+    if (!error.isEmpty()) QMessageBox::warning(this, tr("Export Material"), error);
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {

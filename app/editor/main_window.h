@@ -17,11 +17,13 @@
 #include "graph_view.h"
 #include "image_view.h"
 #include "inspector.h"
+#include "nodes/export/export_value.h"
 #include "preset_browser.h"
 #include "viewport_panel.h"
 
 class QDockWidget;
 class QMenu;
+class QThread;
 class QUndoView;
 
 namespace mg {
@@ -78,10 +80,21 @@ public:
 
     QString savePreset(const QString& name);  // into the user's preset folder, with thumbnail
 
+    // Exports the output shown in the 2D view (File ▸ Export Material…) on a worker thread.
+    // Returns an error message (nothing viewed, no value yet, a target the output's type
+    // cannot take, an export already running) or empty when it started; exportFinished
+    // reports the outcome.
+    QString startExport(const ExportRequest& request);
+    bool exportRunning() const { return exportThread_ != nullptr; }
+
     // Waits (event loop running) until the evaluation has finished, up to `timeoutMs`.
     bool waitForEvaluation(int timeoutMs);
     // The whole window as an image (for --screenshot and the docs).
     QImage screenshot();
+
+signals:
+    // `message`: the files written (one line per target) or the error.
+    void exportFinished(bool ok, const QString& message);
 
 protected:
     void closeEvent(QCloseEvent* event) override;
@@ -98,9 +111,11 @@ private:
     void openDialog();
     bool saveDialog(bool forceAsk);
     void savePresetDialog();
+    void exportDialog();
 
     GraphModel* model_;
     BackgroundEvaluator* evaluator_;
+    QThread* exportThread_ = nullptr;
     GraphScene* scene_;
     GraphView* view_;
     Inspector* inspector_;

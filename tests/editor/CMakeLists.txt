@@ -8,3 +8,4 @@ mg_add_test(test_editor_viewport3d SOURCES test_editor_viewport3d.cpp LIBS mesog
 mg_add_test(test_editor_files SOURCES test_editor_files.cpp LIBS mesograph_editor_lib GUI)
 # The files suite starts the real executable (--screenshot).
 add_dependencies(test_editor_files mesograph)
+mg_add_test(test_editor_export SOURCES test_editor_export.cpp LIBS mesograph_editor_lib GUI)
