@@ -241,13 +241,39 @@ uint32_t correctCompact(const LevelView& L, const uint32_t* S, int x, int y) {
     const uint32_t nb[kCompactSamples] = {S[size_t(y) * W + x], S[size_t(ym) * W + xm],
                                           S[size_t(ym) * W + xp], S[size_t(yp) * W + xm],
                                           S[size_t(yp) * W + xp]};
+    // The kernel is bound by the latency of scattered reads (source texels of the samples,
+    // their k-coherence sets, the candidates' runtime vectors): all addresses that are known
+    // early are prefetched first, so the misses overlap instead of queueing one by one.
     const float* samples[kCompactSamples];
-    for (int o = 0; o < kCompactSamples; ++o) samples[o] = L.E + size_t(L.src.index(nb[o])) * DP;
+    for (int o = 0; o < kCompactSamples; ++o) {
+        samples[o] = L.E + size_t(L.src.index(nb[o])) * DP;
+        __builtin_prefetch(samples[o]);
+    }
+    uint32_t bases[kCompactSamples];
+    int baseCount = 0;
+    for (int o = 0; o < kCompactSamples; ++o) {
+        const uint32_t base = L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o]);
+        bool seen = false;
+        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
+        if (seen) continue;
+        bases[baseCount++] = base;
+        __builtin_prefetch(L.K + size_t(L.src.index(base)) * L.k);
+        __builtin_prefetch(L.R + size_t(L.src.index(base)) * RP);
+    }
+    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * W + x]) * L.M;
+    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(L.src.index(guide[m])) * RP);
+
     float q[RP];
     projectCompact<DP, RP>(L, samples, q);
     const float* tq = L.Tq + (size_t(y) * W + x) * RP;
     const float g = L.guidance, ng = 1.0f - g;
     for (int r = 0; r < RP; ++r) q[r] = ng * q[r] + g * tq[r];
+
+    // The coherent candidates' runtime vectors, now that their sets have arrived.
+    for (int b = 0; b < baseCount; ++b) {
+        const uint32_t* set = L.K + size_t(L.src.index(bases[b])) * L.k;
+        for (int j = 1; j < L.k; ++j) __builtin_prefetch(L.R + size_t(L.src.index(set[j])) * RP);
+    }
 
     float best = INFINITY;
     uint32_t bestCoord = nb[0];
@@ -258,19 +284,11 @@ uint32_t correctCompact(const LevelView& L, const uint32_t* S, int x, int y) {
             bestCoord = c;
         }
     };
-    uint32_t bases[kCompactSamples];
-    int baseCount = 0;
-    for (int o = 0; o < kCompactSamples; ++o) {
-        const uint32_t base = L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o]);
-        bool seen = false;
-        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
-        if (seen) continue;
-        bases[baseCount++] = base;
-        evaluate(base, 1.0f);
-        const uint32_t* set = L.K + size_t(L.src.index(base)) * L.k;
+    for (int b = 0; b < baseCount; ++b) {
+        evaluate(bases[b], 1.0f);
+        const uint32_t* set = L.K + size_t(L.src.index(bases[b])) * L.k;
         for (int j = 1; j < L.k; ++j) evaluate(set[j], L.penalty);
     }
-    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * W + x]) * L.M;
     for (int m = 0; m < L.M; ++m) evaluate(guide[m], L.penalty);
     return bestCoord;
 }
