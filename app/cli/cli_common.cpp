@@ -4,11 +4,43 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "graph/graph_file.h"
 #include "nodes/register_all.h"
 
 namespace mg::cli {
+
+void GraphRunArgs::take(ArgReader& r) {
+    std::string v;
+    if (r.option("--set", v)) {
+        sets.push_back(v);
+    } else if (r.option("--threads", v)) {
+        threads = parseIntOption("--threads", v, 1, 1024);
+    } else if (r.nextIsOption()) {
+        throw UsageError("unknown option '" + r.peek() + "'");
+    } else {
+        positional.push_back(r.take());
+    }
+}
+
+const std::string& GraphRunArgs::graphPath() const {
+    if (positional.empty()) throw UsageError("missing GRAPH");
+    if (positional.size() > 1) throw UsageError("unexpected argument '" + positional[1] + "'");
+    return positional[0];
+}
+
+glm::dvec2 parseNumberPair(std::string_view option, const std::string& text) {
+    std::string t = text;
+    for (char& c : t)
+        if (c == ',') c = ' ';
+    std::istringstream in(t);
+    double a, b;
+    std::string rest;
+    if (!(in >> a >> b) || (in >> rest) || !std::isfinite(a) || !std::isfinite(b))
+        throw UsageError(std::string(option) + " expects two numbers A,B, got '" + text + "'");
+    return {a, b};
+}
 
 void printError(const std::string& message) {
     std::cerr << kProgram << ": error: " << message << std::endl;

@@ -3,6 +3,7 @@
 // reading, error printing and an order-keeping JSON writer for machine-readable output.
 #include <optional>
 #include <stdexcept>
+#include <glm/vec2.hpp>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -58,6 +59,22 @@ private:
     std::vector<std::string> args_;
     size_t pos_ = 0;
 };
+
+// The arguments every command that runs a graph shares: GRAPH (the one positional argument),
+// --set NODE.PARAM=VALUE (repeatable) and --threads N. Used as the last branch of a command's
+// option loop: take() consumes one of them, or throws UsageError for an unknown option.
+struct GraphRunArgs {
+    std::vector<std::string> sets;
+    std::optional<long long> threads;
+    std::vector<std::string> positional;
+
+    void take(ArgReader& r);
+    // The GRAPH argument; UsageError when it is missing or followed by another.
+    const std::string& graphPath() const;
+};
+
+// "A,B" (or "A B") → two finite numbers; UsageError naming the option otherwise.
+glm::dvec2 parseNumberPair(std::string_view option, const std::string& text);
 
 // Loads a .mgraph file with the built-in node catalogue, printing load warnings on stderr.
 // Throws mg::Error (file name, line:column or JSON path) when it cannot be used.

@@ -39,20 +39,9 @@ Values are radiance under unit irradiance with the light's cosine included (a wh
 Lambertian under a frontal light stores 1/pi). Formats: docs/formats.md, "BTF files".
 )";
 
-glm::dvec2 parsePair(std::string_view option, const std::string& text) {
-    std::string t = text;
-    for (char& c : t)
-        if (c == ',') c = ' ';
-    std::istringstream in(t);
-    double a, b;
-    std::string rest;
-    if (!(in >> a >> b) || (in >> rest) || !std::isfinite(a) || !std::isfinite(b))
-        throw UsageError(std::string(option) + " expects two numbers A,B, got '" + text + "'");
-    return {a, b};
-}
 
 glm::vec3 parseDirection(std::string_view option, const std::string& text) {
-    glm::dvec2 tp = parsePair(option, text);
+    glm::dvec2 tp = parseNumberPair(option, text);
     if (tp.x < 0.0 || tp.x > 90.0)
         throw UsageError(std::string(option) + ": theta " + text + " outside [0, 90] degrees");
     return directionFromDegrees(tp.x, tp.y);
@@ -136,7 +125,7 @@ int runSample(ArgReader& r) {
     std::optional<glm::vec3> light, view;
     std::string v;
     while (!r.atEnd()) {
-        if (r.option("--texel", v)) texel = parsePair("--texel", v);
+        if (r.option("--texel", v)) texel = parseNumberPair("--texel", v);
         else if (r.option("--light", v)) light = parseDirection("--light", v);
         else if (r.option("--view", v)) view = parseDirection("--view", v);
         else throw UsageError("unexpected argument '" + r.peek() + "'");

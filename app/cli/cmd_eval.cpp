@@ -62,13 +62,11 @@ struct EvalOptions {
 EvalOptions parseOptions(const std::vector<std::string>& args) {
     EvalOptions o;
     ArgReader r(args);
-    std::vector<std::string> positional;
+    GraphRunArgs run;
     while (!r.atEnd()) {
         std::string v;
         if (r.option("-o", v) || r.option("--output", v)) {
             o.outDir = v;
-        } else if (r.option("--set", v)) {
-            o.sets.push_back(v);
         } else if (r.option("--write", v)) {
             o.writes.push_back(v);
         } else if (r.option("--size", v)) {
@@ -76,21 +74,17 @@ EvalOptions parseOptions(const std::vector<std::string>& args) {
         } else if (r.option("--seed", v)) {
             o.seed = parseIntOption("--seed", v, std::numeric_limits<long long>::min(),
                                     std::numeric_limits<long long>::max());
-        } else if (r.option("--threads", v)) {
-            o.threads = parseIntOption("--threads", v, 1, 1024);
         } else if (r.option("--report", v)) {
             o.reportPath = v;
         } else if (r.flag("--quiet") || r.flag("-q")) {
             o.quiet = true;
-        } else if (r.nextIsOption()) {
-            throw UsageError("unknown option '" + r.peek() + "'");
         } else {
-            positional.push_back(r.take());
+            run.take(r);
         }
     }
-    if (positional.empty()) throw UsageError("missing GRAPH");
-    if (positional.size() > 1) throw UsageError("unexpected argument '" + positional[1] + "'");
-    o.graphPath = positional[0];
+    o.graphPath = run.graphPath();
+    o.sets = run.sets;
+    o.threads = run.threads;
     if (o.outDir.empty() && o.writes.empty())
         throw UsageError("missing -o DIR (or at least one --write NODE.PORT=FILE)");
     return o;

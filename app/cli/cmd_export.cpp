@@ -56,7 +56,7 @@ struct ExportOptions {
 ExportOptions parseOptions(const std::vector<std::string>& args) {
     ExportOptions o;
     ArgReader r(args);
-    std::vector<std::string> positional;
+    GraphRunArgs run;
     while (!r.atEnd()) {
         std::string v;
         if (r.option("--output", v)) {
@@ -83,19 +83,13 @@ ExportOptions parseOptions(const std::vector<std::string>& args) {
             } catch (const std::exception&) {
                 throw UsageError("--bump expects a number, got '" + v + "'");
             }
-        } else if (r.option("--set", v)) {
-            o.sets.push_back(v);
-        } else if (r.option("--threads", v)) {
-            o.threads = parseIntOption("--threads", v, 1, 1024);
-        } else if (r.nextIsOption()) {
-            throw UsageError("unknown option '" + r.peek() + "'");
         } else {
-            positional.push_back(r.take());
+            run.take(r);
         }
     }
-    if (positional.empty()) throw UsageError("missing GRAPH");
-    if (positional.size() > 1) throw UsageError("unexpected argument '" + positional[1] + "'");
-    o.graphPath = positional[0];
+    o.graphPath = run.graphPath();
+    o.sets = run.sets;
+    o.threads = run.threads;
     if (o.output.empty()) throw UsageError("missing --output NODE.PORT");
     if (o.materialxDir.empty() && o.bonnDir.empty() && o.mgbtfFile.empty())
         throw UsageError("nothing to do: give --materialx DIR, --bonn DIR or --mgbtf FILE");

@@ -26,7 +26,6 @@ struct EvaluationFailed : std::runtime_error {
 };
 DataPtr evaluateGraphOutput(const std::string& graphPath, const std::string& portText,
                             const std::vector<std::string>& sets, PortType* type);
-glm::dvec2 parseNumberPair(std::string_view option, const std::string& text);
 
 namespace {
 
@@ -90,7 +89,7 @@ struct RenderOptions {
 RenderOptions parseOptions(const std::vector<std::string>& args) {
     RenderOptions o;
     ArgReader r(args);
-    std::vector<std::string> positional;
+    GraphRunArgs run;
     while (!r.atEnd()) {
         std::string v;
         if (r.option("--output", v)) {
@@ -137,19 +136,13 @@ RenderOptions parseOptions(const std::vector<std::string>& args) {
             }
         } else if (r.option("--ocio-view", v)) {
             o.ocioView = v;
-        } else if (r.option("--set", v)) {
-            o.sets.push_back(v);
-        } else if (r.option("--threads", v)) {
-            o.threads = parseIntOption("--threads", v, 1, 1024);
-        } else if (r.nextIsOption()) {
-            throw UsageError("unknown option '" + r.peek() + "'");
         } else {
-            positional.push_back(r.take());
+            run.take(r);
         }
     }
-    if (positional.empty()) throw UsageError("missing GRAPH");
-    if (positional.size() > 1) throw UsageError("unexpected argument '" + positional[1] + "'");
-    o.graphPath = positional[0];
+    o.graphPath = run.graphPath();
+    o.sets = run.sets;
+    o.threads = run.threads;
     if (o.output.empty()) throw UsageError("missing --output NODE.PORT");
     if (o.outFile.empty()) throw UsageError("missing -o OUT.png");
     if (std::filesystem::path(o.outFile).extension() != ".png")
@@ -263,17 +256,6 @@ int runRender(const std::vector<std::string>& args) {
 
 }  // namespace
 
-glm::dvec2 parseNumberPair(std::string_view option, const std::string& text) {
-    std::string t = text;
-    for (char& c : t)
-        if (c == ',') c = ' ';
-    std::istringstream in(t);
-    double a, b;
-    std::string rest;
-    if (!(in >> a >> b) || (in >> rest) || !std::isfinite(a) || !std::isfinite(b))
-        throw UsageError(std::string(option) + " expects two numbers A,B, got '" + text + "'");
-    return {a, b};
-}
 
 DataPtr evaluateGraphOutput(const std::string& graphPath, const std::string& portText,
                             const std::vector<std::string>& sets, PortType* type) {
