@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "graph/graph_file.h"
+#include "graph/param.h"
 #include "nodes/register_all.h"
 
 namespace mg::cli {
@@ -28,6 +29,30 @@ const std::string& GraphRunArgs::graphPath() const {
     if (positional.empty()) throw UsageError("missing GRAPH");
     if (positional.size() > 1) throw UsageError("unexpected argument '" + positional[1] + "'");
     return positional[0];
+}
+
+void applySetAssignment(Graph& graph, const std::string& assignment) {
+    const auto [name, text] = splitAssignment("--set", assignment);
+    const auto target = graph.resolveParam(name);
+    if (!target) {
+        std::string known;
+        for (const auto& e : graph.exposed()) known += (known.empty() ? "" : ", ") + e.name;
+        throw Error("--set: unknown parameter '" + name + "' (" +
+                    (known.empty() ? std::string("the graph exposes none")
+                                   : "exposed: " + known) +
+                    "; or use NODE.PARAM)");
+    }
+    const auto& [node, param] = *target;
+    const ParamSpec& spec = *graph.defOf(node).param(param);
+    try {
+        ParamValue value = parseParamText(spec, text);
+        const std::string problem = validateParam(spec, value);
+        if (!problem.empty()) throw Error(problem);
+        graph.setParam(node, param, value);
+    } catch (const Error& e) {
+        throw Error("--set " + name + " (" + node + "." + param + ", " +
+                    std::string(paramTypeName(spec.type)) + "): " + e.what());
+    }
 }
 
 glm::dvec2 parseNumberPair(std::string_view option, const std::string& text) {

@@ -73,6 +73,10 @@ struct GraphRunArgs {
     const std::string& graphPath() const;
 };
 
+// Applies one --set NODE.PARAM=VALUE (or EXPOSED=VALUE): mg::Error naming the parameter, its
+// node and type, and the exposed names when the parameter is unknown.
+void applySetAssignment(Graph& graph, const std::string& assignment);
+
 // "A,B" (or "A B") → two finite numbers; UsageError naming the option otherwise.
 glm::dvec2 parseNumberPair(std::string_view option, const std::string& text);
 

@@ -90,30 +90,6 @@ EvalOptions parseOptions(const std::vector<std::string>& args) {
     return o;
 }
 
-void applySet(Graph& graph, const std::string& assignment) {
-    const auto [name, text] = splitAssignment("--set", assignment);
-    const auto target = graph.resolveParam(name);
-    if (!target) {
-        std::string known;
-        for (const auto& e : graph.exposed()) known += (known.empty() ? "" : ", ") + e.name;
-        throw Error("--set: unknown parameter '" + name + "' (" +
-                    (known.empty() ? std::string("the graph exposes none")
-                                   : "exposed: " + known) +
-                    "; or use NODE.PARAM)");
-    }
-    const auto& [node, param] = *target;
-    const ParamSpec& spec = *graph.defOf(node).param(param);
-    try {
-        ParamValue value = parseParamText(spec, text);
-        const std::string problem = validateParam(spec, value);
-        if (!problem.empty()) throw Error(problem);
-        graph.setParam(node, param, value);
-    } catch (const Error& e) {
-        throw Error("--set " + name + " (" + node + "." + param + ", " +
-                    std::string(paramTypeName(spec.type)) + "): " + e.what());
-    }
-}
-
 struct WriteTarget {
     PortRef port;
     std::string file;
@@ -277,7 +253,7 @@ int runEval(const std::vector<std::string>& args) {
 
     // Everything that can be checked before computing is checked here (exit 2).
     Graph graph = loadGraphFile(o.graphPath);
-    for (const auto& s : o.sets) applySet(graph, s);
+    for (const auto& s : o.sets) applySetAssignment(graph, s);
     if (o.size) graph.settings().workingSize = int(*o.size);
     if (o.seed) graph.settings().seed = *o.seed;
     if (o.threads) setThreadCount(int(*o.threads));

@@ -260,17 +260,7 @@ int runRender(const std::vector<std::string>& args) {
 DataPtr evaluateGraphOutput(const std::string& graphPath, const std::string& portText,
                             const std::vector<std::string>& sets, PortType* type) {
     Graph graph = loadGraphFile(graphPath);
-    for (const auto& assignment : sets) {
-        const auto [name, text] = splitAssignment("--set", assignment);
-        const auto target = graph.resolveParam(name);
-        if (!target) throw Error("--set: unknown parameter '" + name + "' (use NODE.PARAM)");
-        const auto& [node, param] = *target;
-        const ParamSpec& spec = *graph.defOf(node).param(param);
-        ParamValue value = parseParamText(spec, text);
-        const std::string problem = validateParam(spec, value);
-        if (!problem.empty()) throw Error("--set " + name + ": " + problem);
-        graph.setParam(node, param, value);
-    }
+    for (const auto& assignment : sets) applySetAssignment(graph, assignment);
     const auto port = PortRef::parse(portText);
     if (!port) throw UsageError("--output: expected NODE.PORT, got '" + portText + "'");
     if (!graph.hasNode(port->node))
