@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "graph/btf.h"
+#include "nodes/btf/btf_data.h"
 
 namespace mg {
 
@@ -222,6 +223,9 @@ QImage previewData(const DataPtr& data, const PreviewOptions& options) {
     if (auto sites = dataAs<SiteSet>(data))
         return previewSites(*sites, options.maxSize > 0 ? options.maxSize : 512);
     if (auto coords = dataAs<CoordMap>(data)) return previewCoords(*coords, options.maxSize);
+    // A BTF shows its frontal-light, frontal-view image (linear RGB, as btf.source's preview);
+    // the 3D view shows it under any light.
+    if (auto btf = dataAs<Btf>(data)) return previewImage(btfFrontalImage(*btf), options);
     return {};
 }
 

@@ -35,7 +35,8 @@ QImage previewImage(const Image& image, const PreviewOptions& options = {});
 QImage previewSites(const SiteSet& sites, int size = 512);
 // u/v normalised by the source size as red/green, material in blue steps.
 QImage previewCoords(const CoordMap& map, int maxSize = 0);
-// Any value: images, sites, coordinate maps; a null QImage for types without a picture.
+// Any value: images, sites, coordinate maps, BTFs (the frontal light and view image); a null
+// QImage for types without a picture.
 QImage previewData(const DataPtr& data, const PreviewOptions& options = {});
 // A small square-ish preview for node thumbnails (auto mode, heights normalised).
 QImage thumbnailOf(const DataPtr& data, int size);

@@ -9,8 +9,10 @@
 #include <QTreeWidget>
 #include <QtTest>
 #include <cmath>
+#include <glm/geometric.hpp>
 
 #include "data_preview.h"
+#include "nodes/btf/btf_data.h"
 #include "editor_test_nodes.h"
 #include "exposed_panel.h"
 #include "image_view.h"
@@ -156,6 +158,16 @@ private slots:
         QCOMPARE(qRed(c.pixel(1, 0)), 255);
         QCOMPARE(qGreen(c.pixel(1, 0)), 128);
         QCOMPARE(qRed(c.pixel(0, 0)), 0);
+        // A BTF previews as its frontal image: the sampled light and view nearest to the normal.
+        AngularSampling frontal;
+        frontal.directions = {glm::vec3(0, 0, 1), glm::normalize(glm::vec3(0.5f, 0, 1))};
+        auto btf = std::make_shared<BtfData>(2, 1, frontal, frontal);
+        btf->set(1, 0, 0, 0, glm::vec3(0.25f));            // frontal light, frontal view
+        btf->set(1, 0, 1, 0, glm::vec3(1.0f));             // another light: not shown
+        QImage b = previewData(btf, {});
+        QCOMPARE(b.size(), QSize(2, 1));
+        QCOMPARE(qRed(b.pixel(1, 0)), int(gammaByte(0.25f)));
+        QCOMPARE(qRed(b.pixel(0, 0)), 0);
         // Thumbnails downsample to the requested size.
         Image big = Image::single(300, 150, "height", 0.5f);
         QCOMPARE(thumbnailOf(std::make_shared<const Image>(big), 96).size(), QSize(96, 48));
