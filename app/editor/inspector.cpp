@@ -19,6 +19,8 @@
 #include <QVBoxLayout>
 #include <cmath>
 
+#include "map_input_row.h"
+
 namespace mg {
 
 namespace {
@@ -304,6 +306,12 @@ Inspector::Inspector(GraphModel* model, QWidget* parent) : QWidget(parent), mode
         if (node_.isEmpty()) rebuild();
     });
     connect(model_, &GraphModel::graphReset, this, [this] { showNode({}); });
+    // A wire into one of the node's map inputs changes what its row shows.
+    auto wired = [this](const QString&, const QString& to) {
+        if (!node_.isEmpty() && to.section('.', 0, 0) == node_) rebuild();
+    };
+    connect(model_, &GraphModel::connectionAdded, this, wired);
+    connect(model_, &GraphModel::connectionRemoved, this, wired);
     rebuild();
 }
 
@@ -320,6 +328,7 @@ void Inspector::rebuild() {
         content_->deleteLater();
     }
     editors_.clear();
+    mapRows_.clear();
     nameEdit_ = nullptr;
     content_ = new QWidget(this);
     auto* v = new QVBoxLayout(content_);
@@ -382,6 +391,16 @@ void Inspector::rebuild() {
         label->setToolTip(QStringLiteral("%1\n%2").arg(GraphModel::q(spec.name),
                                                        GraphModel::q(spec.description)));
         form->addRow(label, editor);
+    }
+    // Optional image inputs are the node's 2D-map parameters: fed by a wire or an image file.
+    for (const auto& input : def.inputs) {
+        if (!input.optional || input.type != PortType::Image) continue;
+        auto* row = new MapInputRow(model_, node_, input, content_);
+        connect(row, &MapInputRow::statusMessage, this, &Inspector::statusMessage);
+        mapRows_.insert(GraphModel::q(input.name), row);
+        auto* label = new QLabel(tr("%1 map").arg(GraphModel::q(input.name)), content_);
+        label->setToolTip(GraphModel::q(input.description));
+        form->addRow(label, row);
     }
     v->addLayout(form);
     if (def.params.empty()) v->addWidget(new QLabel(tr("This node has no parameters."), content_));

@@ -18,6 +18,8 @@ class QScrollArea;
 
 namespace mg {
 
+class MapInputRow;
+
 class ParamEditor;
 
 class Inspector : public QWidget {
@@ -28,6 +30,8 @@ public:
     void showNode(const QString& id);  // empty: graph settings
     const QString& node() const { return node_; }
     ParamEditor* editor(const QString& param) const { return editors_.value(param); }
+    // The row of an optional image input (a 2D-map parameter), or null.
+    MapInputRow* mapRow(const QString& input) const { return mapRows_.value(input); }
     // A fresh id for one slider drag, so its changes merge into one undo step.
     static int newGesture();
 
@@ -45,6 +49,7 @@ private:
     QWidget* content_ = nullptr;
     QLineEdit* nameEdit_ = nullptr;
     QHash<QString, ParamEditor*> editors_;
+    QHash<QString, MapInputRow*> mapRows_;
 };
 
 // One parameter row (public for tests: they drive the widgets as a user would).

@@ -6,12 +6,17 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QToolButton>
+#include <QTemporaryDir>
 #include <QTreeWidget>
 #include <QtTest>
 #include <cmath>
 #include <glm/geometric.hpp>
 
 #include "data_preview.h"
+#include "graph/graph_file.h"
+#include "map_input_row.h"
+#include "nodes/io/image_file.h"
+#include "nodes/register_all.h"
 #include "nodes/btf/btf_data.h"
 #include "editor_test_nodes.h"
 #include "exposed_panel.h"
@@ -114,6 +119,45 @@ private slots:
         QVERIFY(m.graph().exposed().empty());
         QVERIFY(!box->isChecked());
         QCOMPARE(panel.tree()->topLevelItemCount(), 0);
+    }
+
+    // sites.polyline's optional density input is a 2D-map parameter in the inspector: it
+    // shows the wire feeding it, loads an image file in one undo step, and clears.
+    void inspector_mapInputs_acceptImageOrConnection() {
+        GraphModel m(builtinRegistry());
+        QString sites, perlin;
+        QVERIFY(m.addNode("sites.polyline", {300, 0}, &sites).isEmpty());
+        QVERIFY(m.addNode("density.perlin", {0, 0}, &perlin).isEmpty());
+        Inspector inspector(&m);
+        inspector.show();
+        inspector.showNode(sites);
+        MapInputRow* row = inspector.mapRow("density");
+        QVERIFY(row);
+        QCOMPARE(row->source(), QString());
+        QVERIFY(!inspector.mapRow("sites"));  // only optional image inputs are maps
+        const std::string before = graphToJson(m.graph());
+
+        // A file: an io.image_read node wired in, one undo step.
+        QTemporaryDir tmp;
+        const QString file = tmp.filePath("density.exr");
+        writeImageFile(Image::single(8, 8, "density", 0.5f), file.toStdString());
+        row->askImageFile = [&] { return file; };
+        row->findChildren<QToolButton*>().front()->click();
+        const auto src = m.graph().sourceOf({sites.toStdString(), "density"});
+        QVERIFY(src);
+        QCOMPARE(m.graph().node(src->node).type, std::string("io.image_read"));
+        QCOMPARE(std::get<std::string>(m.graph().param(src->node, "file")), file.toStdString());
+        QTRY_VERIFY(inspector.mapRow("density") &&
+                    inspector.mapRow("density")->source() == GraphModel::q(src->str()));
+        m.undoStack()->undo();
+        QCOMPARE(graphToJson(m.graph()), before);
+
+        // A connection made on the canvas shows in the row; clearing disconnects it.
+        QVERIFY(m.connectPorts({perlin.toStdString(), "density"}, {sites.toStdString(), "density"})
+                    .isEmpty());
+        QTRY_COMPARE(inspector.mapRow("density")->source(), perlin + ".density");
+        inspector.mapRow("density")->clear();
+        QVERIFY(!m.graph().sourceOf({sites.toStdString(), "density"}));
     }
 
     void preview_greyFalseColourNormalsCoords() {
