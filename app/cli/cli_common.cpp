@@ -6,6 +6,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "graph/cache.h"
+#include "graph/evaluator.h"
 #include "graph/graph_file.h"
 #include "graph/param.h"
 #include "nodes/register_all.h"
@@ -243,6 +245,33 @@ Json paramValueJson(const ParamValue& value) {
 
 Json optionalNumberJson(const std::optional<double>& value) {
     return value ? Json(*value) : Json();
+}
+
+DataPtr evaluateGraphOutput(const std::string& graphPath, const std::string& portText,
+                            const std::vector<std::string>& sets, PortType* type) {
+    Graph graph = loadGraphFile(graphPath);
+    for (const auto& assignment : sets) applySetAssignment(graph, assignment);
+    const auto port = PortRef::parse(portText);
+    if (!port) throw UsageError("--output: expected NODE.PORT, got '" + portText + "'");
+    if (!graph.hasNode(port->node))
+        throw Error("--output " + portText + ": the graph has no node '" + port->node + "'");
+    const NodeDef& def = graph.defOf(port->node);
+    const PortSpec* spec = def.output(port->port);
+    if (!spec) {
+        std::string known;
+        for (const auto& out : def.outputs) known += (known.empty() ? "" : ", ") + out.name;
+        throw Error("--output " + portText + ": node '" + port->node + "' (" + def.type +
+                    ") has no output '" + port->port +
+                    "' (outputs: " + (known.empty() ? "none" : known) + ")");
+    }
+    if (type) *type = spec->type;
+    ValueCache cache;
+    Evaluator eval(graph, cache);
+    try {
+        return eval.evaluate(*port);
+    } catch (const Error& e) {
+        throw EvaluationFailed(e.what());
+    }
 }
 
 }  // namespace mg::cli

@@ -80,6 +80,17 @@ void applySetAssignment(Graph& graph, const std::string& assignment);
 // "A,B" (or "A B") → two finite numbers; UsageError naming the option otherwise.
 glm::dvec2 parseNumberPair(std::string_view option, const std::string& text);
 
+// A node failed while evaluating (exit 1), as opposed to bad input (mg::Error, exit 2).
+struct EvaluationFailed : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// Loads GRAPH, applies the --set assignments and evaluates one output port "NODE.PORT" (what
+// render and export take). `type` receives the port's type. Throws UsageError / mg::Error for
+// bad input, EvaluationFailed when a node fails.
+DataPtr evaluateGraphOutput(const std::string& graphPath, const std::string& portText,
+                            const std::vector<std::string>& sets, PortType* type);
+
 // Loads a .mgraph file with the built-in node catalogue, printing load warnings on stderr.
 // Throws mg::Error (file name, line:column or JSON path) when it cannot be used.
 Graph loadGraphFile(const std::string& path);

@@ -50,11 +50,10 @@ exit codes: 0 success, 1 evaluation or writing failed, 2 bad usage or bad input 
 )";
 
 struct EvalOptions {
-    std::string graphPath;
     std::string outDir;
-    std::vector<std::string> sets;
+    GraphRunArgs run;  // GRAPH, --set, --threads
     std::vector<std::string> writes;
-    std::optional<long long> size, seed, threads;
+    std::optional<long long> size, seed;
     std::string reportPath;
     bool quiet = false;
 };
@@ -62,7 +61,6 @@ struct EvalOptions {
 EvalOptions parseOptions(const std::vector<std::string>& args) {
     EvalOptions o;
     ArgReader r(args);
-    GraphRunArgs run;
     while (!r.atEnd()) {
         std::string v;
         if (r.option("-o", v) || r.option("--output", v)) {
@@ -79,12 +77,10 @@ EvalOptions parseOptions(const std::vector<std::string>& args) {
         } else if (r.flag("--quiet") || r.flag("-q")) {
             o.quiet = true;
         } else {
-            run.take(r);
+            o.run.take(r);
         }
     }
-    o.graphPath = run.graphPath();
-    o.sets = run.sets;
-    o.threads = run.threads;
+    o.run.graphPath();  // GRAPH given, and only one
     if (o.outDir.empty() && o.writes.empty())
         throw UsageError("missing -o DIR (or at least one --write NODE.PORT=FILE)");
     return o;
@@ -234,7 +230,7 @@ Json reportJson(const EvalOptions& o, const Graph& graph, const std::vector<Writ
     Json errorList = Json::array();
     for (const auto& e : errors) errorList.push(e);
     return Json::object()
-        .set("graph", o.graphPath)
+        .set("graph", o.run.graphPath())
         .set("ok", errors.empty())
         .set("errors", std::move(errorList))
         .set("settings", Json::object()
@@ -252,16 +248,16 @@ int runEval(const std::vector<std::string>& args) {
     const EvalOptions o = parseOptions(args);
 
     // Everything that can be checked before computing is checked here (exit 2).
-    Graph graph = loadGraphFile(o.graphPath);
-    for (const auto& s : o.sets) applySetAssignment(graph, s);
+    Graph graph = loadGraphFile(o.run.graphPath());
+    for (const auto& s : o.run.sets) applySetAssignment(graph, s);
     if (o.size) graph.settings().workingSize = int(*o.size);
     if (o.seed) graph.settings().seed = *o.seed;
-    if (o.threads) setThreadCount(int(*o.threads));
+    if (o.run.threads) setThreadCount(int(*o.run.threads));
     std::vector<WriteTarget> writes;
     for (const auto& w : o.writes) writes.push_back(parseWrite(graph, w));
 
     // A bad file name pattern is a fault of the graph file: report it before computing.
-    const std::string graphName = std::filesystem::path(o.graphPath).stem().string();
+    const std::string graphName = std::filesystem::path(o.run.graphPath()).stem().string();
     if (!o.outDir.empty())
         for (const auto& n : graph.nodes())
             if (graph.defOf(n.id).isOutput && graph.defOf(n.id).param("filename"))
@@ -289,7 +285,7 @@ int runEval(const std::vector<std::string>& args) {
     for (const auto& w : writes)
         if (seen.insert(w.port.node).second) targets.push_back(w.port.node);
     if (targets.empty())
-        printWarning(o.graphPath + " has no output nodes and no --write was given: nothing to do");
+        printWarning(o.run.graphPath() + " has no output nodes and no --write was given: nothing to do");
 
     ProgressPrinter printer;
     ValueCache cache;

@@ -10,13 +10,6 @@
 
 namespace mg::cli {
 
-// cmd_render.cpp.
-struct EvaluationFailed : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
-DataPtr evaluateGraphOutput(const std::string& graphPath, const std::string& portText,
-                            const std::vector<std::string>& sets, PortType* type);
-
 namespace {
 
 const char* const kUsage =
@@ -45,18 +38,16 @@ Prints one line per file group written; every file is written atomically.
 )";
 
 struct ExportOptions {
-    std::string graphPath, output, materialxDir, bonnDir, mgbtfFile, name;
+    std::string output, materialxDir, bonnDir, mgbtfFile, name;
     int size = 0;
     float bump = 1.0f;
     BonnEncoding encoding = BonnEncoding::Srgb8;
-    std::vector<std::string> sets;
-    std::optional<long long> threads;
+    GraphRunArgs run;  // GRAPH, --set, --threads
 };
 
 ExportOptions parseOptions(const std::vector<std::string>& args) {
     ExportOptions o;
     ArgReader r(args);
-    GraphRunArgs run;
     while (!r.atEnd()) {
         std::string v;
         if (r.option("--output", v)) {
@@ -84,12 +75,10 @@ ExportOptions parseOptions(const std::vector<std::string>& args) {
                 throw UsageError("--bump expects a number, got '" + v + "'");
             }
         } else {
-            run.take(r);
+            o.run.take(r);
         }
     }
-    o.graphPath = run.graphPath();
-    o.sets = run.sets;
-    o.threads = run.threads;
+    o.run.graphPath();  // GRAPH given, and only one
     if (o.output.empty()) throw UsageError("missing --output NODE.PORT");
     if (o.materialxDir.empty() && o.bonnDir.empty() && o.mgbtfFile.empty())
         throw UsageError("nothing to do: give --materialx DIR, --bonn DIR or --mgbtf FILE");
@@ -99,9 +88,9 @@ ExportOptions parseOptions(const std::vector<std::string>& args) {
 
 int runExport(const std::vector<std::string>& args) {
     const ExportOptions o = parseOptions(args);
-    if (o.threads) setThreadCount(int(*o.threads));
+    if (o.run.threads) setThreadCount(int(*o.run.threads));
     PortType type = PortType::Image;
-    const DataPtr value = evaluateGraphOutput(o.graphPath, o.output, o.sets, &type);
+    const DataPtr value = evaluateGraphOutput(o.run.graphPath(), o.output, o.run.sets, &type);
     ExportRequest request;
     request.materialxDir = o.materialxDir;
     request.bonnDir = o.bonnDir;

@@ -19,14 +19,6 @@
 
 namespace mg::cli {
 
-// Shared with cmd_export.cpp: loads GRAPH, applies --set assignments, evaluates one output
-// port. Throws mg::Error (bad input: exit 2) or EvaluationFailed (exit 1).
-struct EvaluationFailed : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
-DataPtr evaluateGraphOutput(const std::string& graphPath, const std::string& portText,
-                            const std::vector<std::string>& sets, PortType* type);
-
 namespace {
 
 const char* const kUsage =
@@ -75,21 +67,19 @@ float parseFloatOption(std::string_view option, const std::string& text) {
 }
 
 struct RenderOptions {
-    std::string graphPath, output, outFile, referenceHeight;
+    std::string output, outFile, referenceHeight;
     std::string mesh = "sphere", ocioView;
     glm::dvec2 light{40.0, 135.0}, view{65.0, 60.0};
     int width = 640, height = 480;
     float tiling = 1.0f, bump = 1.0f, exposure = 0.0f, intensity = 3.0f, ambient = 0.35f;
     ToneMap toneMap = ToneMap::Filmic;
     ComparisonMode compare = ComparisonMode::Off;
-    std::vector<std::string> sets;
-    std::optional<long long> threads;
+    GraphRunArgs run;  // GRAPH, --set, --threads
 };
 
 RenderOptions parseOptions(const std::vector<std::string>& args) {
     RenderOptions o;
     ArgReader r(args);
-    GraphRunArgs run;
     while (!r.atEnd()) {
         std::string v;
         if (r.option("--output", v)) {
@@ -137,12 +127,10 @@ RenderOptions parseOptions(const std::vector<std::string>& args) {
         } else if (r.option("--ocio-view", v)) {
             o.ocioView = v;
         } else {
-            run.take(r);
+            o.run.take(r);
         }
     }
-    o.graphPath = run.graphPath();
-    o.sets = run.sets;
-    o.threads = run.threads;
+    o.run.graphPath();  // GRAPH given, and only one
     if (o.output.empty()) throw UsageError("missing --output NODE.PORT");
     if (o.outFile.empty()) throw UsageError("missing -o OUT.png");
     if (std::filesystem::path(o.outFile).extension() != ".png")
@@ -167,7 +155,7 @@ SurfaceMesh meshFromOption(const std::string& name) {
 
 int runRender(const std::vector<std::string>& args) {
     const RenderOptions o = parseOptions(args);
-    if (o.threads) setThreadCount(int(*o.threads));
+    if (o.run.threads) setThreadCount(int(*o.run.threads));
     const SurfaceMesh mesh = meshFromOption(o.mesh);
     const auto ocio = OcioDisplay::fromEnvironment();
     if (!ocio->warning().empty()) printWarning(ocio->warning());
@@ -200,7 +188,7 @@ int runRender(const std::vector<std::string>& args) {
 
     const auto t0 = std::chrono::steady_clock::now();
     PortType type = PortType::Image;
-    const DataPtr value = evaluateGraphOutput(o.graphPath, o.output, o.sets, &type);
+    const DataPtr value = evaluateGraphOutput(o.run.graphPath(), o.output, o.run.sets, &type);
     const auto t1 = std::chrono::steady_clock::now();
 
     CpuShadeFn shade;
@@ -225,7 +213,7 @@ int runRender(const std::vector<std::string>& args) {
             if (!o.referenceHeight.empty()) {
                 PortType refType = PortType::Image;
                 const DataPtr height =
-                    evaluateGraphOutput(o.graphPath, o.referenceHeight, o.sets, &refType);
+                    evaluateGraphOutput(o.run.graphPath(), o.referenceHeight, o.run.sets, &refType);
                 if (refType != PortType::Image)
                     throw Error("--reference-height " + o.referenceHeight + " is not an Image");
                 reference->height = makeHeightfieldTexture(static_cast<const Image*>(height.get()));
@@ -255,34 +243,6 @@ int runRender(const std::vector<std::string>& args) {
 }
 
 }  // namespace
-
-
-DataPtr evaluateGraphOutput(const std::string& graphPath, const std::string& portText,
-                            const std::vector<std::string>& sets, PortType* type) {
-    Graph graph = loadGraphFile(graphPath);
-    for (const auto& assignment : sets) applySetAssignment(graph, assignment);
-    const auto port = PortRef::parse(portText);
-    if (!port) throw UsageError("--output: expected NODE.PORT, got '" + portText + "'");
-    if (!graph.hasNode(port->node))
-        throw Error("--output " + portText + ": the graph has no node '" + port->node + "'");
-    const NodeDef& def = graph.defOf(port->node);
-    const PortSpec* spec = def.output(port->port);
-    if (!spec) {
-        std::string known;
-        for (const auto& out : def.outputs) known += (known.empty() ? "" : ", ") + out.name;
-        throw Error("--output " + portText + ": node '" + port->node + "' (" + def.type +
-                    ") has no output '" + port->port +
-                    "' (outputs: " + (known.empty() ? "none" : known) + ")");
-    }
-    if (type) *type = spec->type;
-    ValueCache cache;
-    Evaluator eval(graph, cache);
-    try {
-        return eval.evaluate(*port);
-    } catch (const Error& e) {
-        throw EvaluationFailed(e.what());
-    }
-}
 
 int runRenderCommand(const std::vector<std::string>& args) {
     try {
