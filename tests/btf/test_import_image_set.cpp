@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "expect_error.h"
 #include "graph/atomic_file.h"
 #include "graph/error.h"
 #include "graph/parallel.h"
@@ -145,17 +146,6 @@ std::string hdrBytes(int w, int h, bool rle, bool bottomUp, const std::function<
         }
     }
     return out;
-}
-
-void expectError(const std::function<void()>& f, const std::vector<std::string>& needles) {
-    try {
-        f();
-    } catch (const Error& e) {
-        std::string m = e.what();
-        for (const auto& n : needles) QVERIFY2(m.find(n) != std::string::npos, m.c_str());
-        return;
-    }
-    QFAIL("no mg::Error");
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "expect_error.h"
 #include "graph/atomic_file.h"
 #include "graph/error.h"
 #include "graph/parallel.h"
@@ -189,17 +190,6 @@ glm::dvec3 expected(const DfmfSpec& s, int x, int y, int l, int v) {
     }
     (void)l;
     return rgb;  // as stored (the cosine handling is applied by the caller)
-}
-
-void expectError(const std::function<void()>& f, const std::vector<std::string>& needles) {
-    try {
-        f();
-    } catch (const Error& e) {
-        std::string m = e.what();
-        for (const auto& n : needles) QVERIFY2(m.find(n) != std::string::npos, m.c_str());
-        return;
-    }
-    QFAIL("no mg::Error");
 }
 
 }  // namespace
