@@ -80,53 +80,51 @@ QString GraphModel::addComment(QPointF pos, const QString& text, QString* newId)
     return {};
 }
 
-QString GraphModel::renameFrame(const QString& id, const QString& title) {
+QString GraphModel::editFrame(const QString& id, const QString& undoText,
+                              const std::function<void(FrameData&)>& edit) {
     EditorLayer layer = layer_;
     FrameData* f = layer.frame(s(id));
     if (!f) return tr("no frame '%1'").arg(id);
-    f->title = s(title);
-    pushLayer(tr("Rename frame %1").arg(id), layer);
+    edit(*f);
+    pushLayer(undoText.arg(id), layer);
     return {};
+}
+
+QString GraphModel::editComment(const QString& id, const QString& undoText,
+                                const std::function<void(CommentData&)>& edit) {
+    EditorLayer layer = layer_;
+    CommentData* c = layer.comment(s(id));
+    if (!c) return tr("no comment '%1'").arg(id);
+    edit(*c);
+    pushLayer(undoText.arg(id), layer);
+    return {};
+}
+
+QString GraphModel::renameFrame(const QString& id, const QString& title) {
+    return editFrame(id, tr("Rename frame %1"), [&](FrameData& f) { f.title = s(title); });
 }
 
 QString GraphModel::setFrameColor(const QString& id, const QString& color) {
     if (!QColor::isValidColorName(color)) return tr("'%1' is not a colour").arg(color);
-    EditorLayer layer = layer_;
-    FrameData* f = layer.frame(s(id));
-    if (!f) return tr("no frame '%1'").arg(id);
-    f->color = s(QColor(color).name());
-    pushLayer(tr("Colour frame %1").arg(id), layer);
-    return {};
+    return editFrame(id, tr("Colour frame %1"),
+                     [&](FrameData& f) { f.color = s(QColor(color).name()); });
 }
 
 QString GraphModel::setFrameRect(const QString& id, QRectF rect) {
     if (rect.width() < 40 || rect.height() < 30) return tr("a frame needs at least 40×30");
-    EditorLayer layer = layer_;
-    FrameData* f = layer.frame(s(id));
-    if (!f) return tr("no frame '%1'").arg(id);
-    f->position = {rect.x(), rect.y()};
-    f->size = {rect.width(), rect.height()};
-    pushLayer(tr("Resize frame %1").arg(id), layer);
-    return {};
+    return editFrame(id, tr("Resize frame %1"), [&](FrameData& f) {
+        f.position = {rect.x(), rect.y()};
+        f.size = {rect.width(), rect.height()};
+    });
 }
 
 QString GraphModel::setCommentText(const QString& id, const QString& text) {
-    EditorLayer layer = layer_;
-    CommentData* c = layer.comment(s(id));
-    if (!c) return tr("no comment '%1'").arg(id);
-    c->text = s(text);
-    pushLayer(tr("Edit comment %1").arg(id), layer);
-    return {};
+    return editComment(id, tr("Edit comment %1"), [&](CommentData& c) { c.text = s(text); });
 }
 
 QString GraphModel::setCommentWidth(const QString& id, double width) {
     if (width < 60) return tr("a comment needs a width of at least 60");
-    EditorLayer layer = layer_;
-    CommentData* c = layer.comment(s(id));
-    if (!c) return tr("no comment '%1'").arg(id);
-    c->width = width;
-    pushLayer(tr("Resize comment %1").arg(id), layer);
-    return {};
+    return editComment(id, tr("Resize comment %1"), [&](CommentData& c) { c.width = width; });
 }
 
 QString GraphModel::addReroute(const PortRef& input, int index, QPointF pos) {

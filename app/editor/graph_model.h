@@ -8,6 +8,7 @@
 #include <QRectF>
 #include <QStringList>
 #include <QUndoStack>
+#include <functional>
 #include <map>
 #include <optional>
 
@@ -127,6 +128,12 @@ private:
     void pushState(const QString& text, Graph after);
     // Pushes a state whose editor layer is `layer` (and the graph otherwise as now).
     void pushLayer(const QString& text, const EditorLayer& layer);
+    // Applies `edit` to a copy of frame / comment `id` and pushes it (undo text: `undoText`
+    // with %1 = the id); the refusal message when there is no such item.
+    QString editFrame(const QString& id, const QString& undoText,
+                      const std::function<void(FrameData&)>& edit);
+    QString editComment(const QString& id, const QString& undoText,
+                        const std::function<void(CommentData&)>& edit);
 
     const NodeRegistry* registry_;
     Graph graph_;
