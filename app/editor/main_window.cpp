@@ -552,9 +552,11 @@ QString MainWindow::startExport(const ExportRequest& request) {
                                : tr("The %1 failed: %2").arg(what, error);
     }
     const PortType type = value->portType();
-    if (type != PortType::Image && type != PortType::Btf)
-        return tr("The %1 is a %2; export takes images and BTFs")
-            .arg(what, QString::fromUtf8(portTypeName(type).data(), int(portTypeName(type).size())));
+    try {
+        checkExportRequest(type, what.toStdString(), request);  // refused before the thread
+    } catch (const std::exception& e) {
+        return QString::fromUtf8(e.what());
+    }
     statusBar()->showMessage(tr("Exporting %1…").arg(what));
     exportThread_ = QThread::create([this, value, type, what, request] {
         bool ok = true;

@@ -21,8 +21,7 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-ExportSummary exportGraphValue(const Data& value, PortType type, const std::string& what,
-                               const ExportRequest& request, const CancelToken* cancel) {
+void checkExportRequest(PortType type, const std::string& what, const ExportRequest& request) {
     if (type != PortType::Image && type != PortType::Btf)
         throw Error(what + " is a " + std::string(portTypeName(type)) +
                     " output; export takes Image and Btf outputs");
@@ -30,6 +29,11 @@ ExportSummary exportGraphValue(const Data& value, PortType type, const std::stri
         throw Error(what + " is an Image: the Bonn image set and .mgbtf need a Btf output");
     if (request.materialxDir.empty() && request.bonnDir.empty() && request.mgbtfFile.empty())
         throw Error("nothing to export for " + what + ": no target given");
+}
+
+ExportSummary exportGraphValue(const Data& value, PortType type, const std::string& what,
+                               const ExportRequest& request, const CancelToken* cancel) {
+    checkExportRequest(type, what, request);
     ExportSummary summary;
     if (!request.materialxDir.empty()) {
         const auto t0 = std::chrono::steady_clock::now();

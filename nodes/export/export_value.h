@@ -27,6 +27,10 @@ struct ExportSummary {
     std::vector<std::string> warnings;  // e.g. values clamped in the PNG image set
 };
 
+// Refuses, before any work, a type export cannot take, a BTF-only target for an image, or a
+// request without targets: mg::Error naming `what`. exportGraphValue calls it first.
+void checkExportRequest(PortType type, const std::string& what, const ExportRequest& request);
+
 // `what` names the output in messages (e.g. "--output crack.height", "node 'crack'").
 // Throws mg::Error for an unsupported type, a target that needs a Btf, or a failed write.
 ExportSummary exportGraphValue(const Data& value, PortType type, const std::string& what,

@@ -67,7 +67,7 @@ private slots:
 
         ExportRequest bonn;
         bonn.bonnDir = fs::path(tmp.path().toStdString()) / "bonn";
-        const QList<QVariant> refused = exportAndWait(w, bonn);
+        const QList<QVariant> refused = exportAndWait(w, bonn);  // refused before the thread
         QVERIFY(!refused.value(0).toBool());
         QVERIFY2(refused.value(1).toString().contains(density + ".density") &&
                      refused.value(1).toString().contains("need a Btf"),
@@ -76,7 +76,7 @@ private slots:
 
         QVERIFY(w.viewPort(sites + ".sites").isEmpty());
         QVERIFY(w.waitForEvaluation(60000));
-        QVERIFY(w.startExport(request).contains("export takes images and BTFs"));
+        QVERIFY(w.startExport(request).contains("export takes Image and Btf outputs"));
     }
 
     void btfExportsImageSetAndNativeFile() {
