@@ -7,6 +7,7 @@
 #include <memory>
 #include <mutex>
 #include <numbers>
+#include <numeric>
 
 #include "graph/error.h"
 #include "graph/parallel.h"
@@ -73,132 +74,175 @@ const PolarTable& polarTable() {
 }
 
 // Horizon slopes of one line direction and its opposite, on a w × h torus of heights `hf`.
-// The forward direction advances one column (+1) and `dy` rows per step, |dy| <= 1; the
-// backward direction is its opposite (−1, −dy), which walks the same lines the other way, so
-// one gather of the line heights serves both. `fwd` / `bwd` (either may be null) receive
-// slope[y * w + x] (every texel is written).
+// The forward direction advances one column (+1) and k/w rows per step, k = round(dy · w)
+// (|dy| <= 1; snapping the direction by less than half a row per period, at most
+// 0.5/w radians, is far inside the sector each azimuth stands for); the backward direction
+// is its opposite. `fwd` / `bwd` (either may be null) receive slope[y * w + x] (every texel is
+// written).
 //
-// Line y0 samples step j ∈ [0, 3w) at column j − w and row y0 + (j − w)·dy (bilinear between
-// rows); texels are the steps [w, 2w). Forward horizons come from the upper convex hull of the
-// steps ahead (a stack swept from the far end, Timonen & Westerholm 2010), backward horizons
-// from the hull of the steps behind (swept from the start): each step is pushed and popped at
-// most once per sweep, O(1) amortised per texel and direction.
+// With the snapped slope the line that starts at row y0 continues, one period later, as the
+// line that starts at row y0 + k: the lines join into gcd(k, h) closed loops around the torus.
+// A loop is swept in segments of up to kSegmentLines lines with one line of context on either
+// side, so the context costs 2 lines per segment instead of 2 per line. Each step sits at a
+// fractional row (heights interpolated between rows); its slope goes to the two texels around
+// it with weights 1 − f and f. Forward horizons come from the upper convex hull of the steps
+// ahead (a stack swept from the far end, Timonen & Westerholm 2010), backward horizons from
+// the hull of the steps behind (swept from the start): each step is pushed and popped at most
+// once per sweep, O(1) amortised per texel and direction. Every texel sees at least one
+// period ahead (at most kSegmentLines + 1).
+constexpr int kSegmentLines = 32;
+
 struct SweepScratch {
-    std::vector<float> heights, fwdLine, bwdLine, fwdFirst, bwdFirst;
-    std::vector<int> stack, rowOffset, column, texelRow;
-    std::vector<float> rowFrac, texelFrac;
-    std::vector<float> fwdPlane, bwdPlane;  // a transposed task's slopes before transposing
+    std::vector<float> heights, fwdSegment, bwdSegment;  // one segment's heights and slopes
+    std::vector<float> lastRow;
+    std::vector<int> stack, rowOffset;
+    std::vector<float> rowFrac;
+    std::vector<float> fwdPlane, bwdPlane;  // a transposed task's line slopes
 };
 
+// `plane` holds at (x, Y) the slope of the line through column x just above row Y, i.e. of
+// the line that starts at row Y − rowOffset[x]; texel (x, Y) blends it (weight 1 − f) with
+// the line just below row Y, stored at (x, Y − 1) (weight f). In place, bottom row first.
+void linesToTexels(float* plane, int w, int h, const float* rowFrac, std::vector<float>& lastRow) {
+    lastRow.assign(plane + size_t(h - 1) * w, plane + size_t(h) * w);
+    for (int Y = h - 1; Y >= 0; --Y) {
+        float* row = plane + size_t(Y) * w;
+        const float* below = Y > 0 ? row - w : lastRow.data();
+        for (int x = 0; x < w; ++x) row[x] = rowFrac[x] * below[x] + (1 - rowFrac[x]) * row[x];
+    }
+}
+
+// The same from `plane` (not modified) into `out`, transposed: texel (x, Y) goes to
+// out[x · h + Y]. In 32 × 32 blocks, so neither side misses the cache on every texel.
+void linesToTexelsTransposed(const float* plane, int w, int h, const float* rowFrac, float* out) {
+    constexpr int B = 32;
+    for (int by = 0; by < h; by += B)
+        for (int bx = 0; bx < w; bx += B)
+            for (int Y = by; Y < std::min(by + B, h); ++Y) {
+                const float* row = plane + size_t(Y) * w;
+                const float* below = plane + size_t(Y > 0 ? Y - 1 : h - 1) * w;
+                for (int x = bx; x < std::min(bx + B, w); ++x)
+                    out[size_t(x) * h + Y] = rowFrac[x] * below[x] + (1 - rowFrac[x]) * row[x];
+            }
+}
+
+// With `transposedOutput` the slopes go to fwd / bwd in the transposed layout (an h × w grid):
+// the sweeps of directions nearer to ±y run on the transposed heights.
 void sweepLinePair(const float* hf, int w, int h, double dy, float* fwd, float* bwd,
-                   SweepScratch& sc) {
-    const size_t rowStride = size_t(w);
-    const float stepLength = float(std::sqrt(1.0 + dy * dy));
-    const int length = 3 * w;
-    sc.heights.resize(length);
-    sc.stack.resize(length);
-    sc.rowOffset.resize(length);
-    sc.column.resize(length);
-    sc.rowFrac.resize(length);
-    sc.fwdLine.resize(w);
-    sc.bwdLine.resize(w);
-    sc.fwdFirst.resize(w);
-    sc.bwdFirst.resize(w);
-    sc.texelRow.resize(w);
-    sc.texelFrac.resize(w);
-    // Lines differ only by their integer start row: the column, row offset and interpolation
-    // weight of step j are shared by all of them.
-    for (int j = 0; j < length; ++j) {
-        double o = (j - w) * dy, fo = std::floor(o);
-        sc.column[j] = wrapIndex(j - w, w);
-        sc.rowOffset[j] = wrapIndex(int(fo), h);
-        sc.rowFrac[j] = float(o - fo);
+                   bool transposedOutput, SweepScratch& sc) {
+    float* const fwdOut = fwd;
+    float* const bwdOut = bwd;
+    if (transposedOutput) {  // the lines go to scratch planes first
+        sc.fwdPlane.resize(fwd ? size_t(w) * h : 0);
+        sc.bwdPlane.resize(bwd ? size_t(w) * h : 0);
+        if (fwd) fwd = sc.fwdPlane.data();
+        if (bwd) bwd = sc.bwdPlane.data();
     }
-    // Texel x of line y0 lies at row y0 + floor(x·dy) + f: it feeds the texels (x, Y) and
-    // (x, Y + 1) around it with weights 1 − f and f.
+    const int k = int(std::lround(dy * w));
+    const double dySnapped = double(k) / w;
+    const float stepLength = float(std::sqrt(1.0 + dySnapped * dySnapped));
+    // Column x of every line is at row offset floor(x·k / w) + f, f = (x·k mod w) / w (exact).
+    sc.rowOffset.resize(w);
+    sc.rowFrac.resize(w);
     for (int x = 0; x < w; ++x) {
-        sc.texelRow[x] = sc.rowOffset[w + x];
-        sc.texelFrac[x] = sc.rowFrac[w + x];
+        const int64_t o = int64_t(x) * k;
+        const int64_t fo = o >= 0 ? o / w : -((-o + w - 1) / w);
+        sc.rowOffset[x] = wrapIndex(int(fo % h), h);
+        sc.rowFrac[x] = float(double(o - fo * w) / w);
     }
+    const int loops = std::gcd(wrapIndex(k, h), h);  // gcd(0, h) = h: one loop per row
+    const int loopLines = h / loops;
+    const int segmentLines = std::min(loopLines, kSegmentLines);
+    const int maxLength = (segmentLines + 2) * w;
+    sc.heights.resize(maxLength);
+    sc.stack.resize(maxLength);
+    sc.fwdSegment.resize(size_t(segmentLines) * w);
+    sc.bwdSegment.resize(size_t(segmentLines) * w);
     float* heights = sc.heights.data();
     int* stack = sc.stack.data();
-    for (int y0 = 0; y0 < h; ++y0) {
-        for (int j = 0; j < length; ++j) {
-            int r0 = y0 + sc.rowOffset[j];
-            if (r0 >= h) r0 -= h;
-            const int r1 = r0 + 1 == h ? 0 : r0 + 1;
-            const float h0 = hf[size_t(r0) * w + sc.column[j]];
-            const float h1 = hf[size_t(r1) * w + sc.column[j]];
-            heights[j] = h0 + sc.rowFrac[j] * (h1 - h0);
-        }
-        if (fwd) {
-            int top = 0;  // stack[0..top) holds the upper hull of the steps ahead
-            for (int j = length - 1; j >= w; --j) {
-                const float hj = heights[j];
-                // Pop hull points under the line from j to the next one: they are no horizon
-                // for j nor for any step behind it.
-                while (top >= 2) {
-                    const int p = stack[top - 1], q = stack[top - 2];
-                    if ((heights[p] - hj) * float(q - j) <= (heights[q] - hj) * float(p - j)) --top;
-                    else break;
+    const int* rowOffset = sc.rowOffset.data();
+    const float* rowFrac = sc.rowFrac.data();
+    // Start row of line i of loop s (i may run one past either end: the loop is closed).
+    auto lineRow = [&](int s, int i) { return wrapIndex(int((s + int64_t(wrapIndex(i, loopLines)) * k) % h), h); };
+    for (int s = 0; s < loops; ++s) {
+        for (int i0 = 0; i0 < loopLines; i0 += segmentLines) {
+            const int lines = std::min(segmentLines, loopLines - i0);
+            const int length = (lines + 2) * w, end = (lines + 1) * w;  // texels: [w, end)
+            for (int i = 0; i < lines + 2; ++i) {
+                const int y0 = lineRow(s, i0 - 1 + i);
+                float* seg = heights + size_t(i) * w;
+                for (int x = 0; x < w; ++x) {
+                    int r0 = y0 + rowOffset[x];
+                    if (r0 >= h) r0 -= h;
+                    const int r1 = r0 + 1 == h ? 0 : r0 + 1;
+                    const float h0 = hf[size_t(r0) * w + x], h1 = hf[size_t(r1) * w + x];
+                    seg[x] = h0 + rowFrac[x] * (h1 - h0);
                 }
-                if (j < 2 * w) {
-                    float s = 0.0f;
-                    if (top >= 1) {
-                        const int p = stack[top - 1];
-                        s = (heights[p] - hj) / (float(p - j) * stepLength);
-                    }
-                    sc.fwdLine[j - w] = std::max(s, 0.0f);
-                }
-                stack[top++] = j;
             }
-        }
-        if (bwd) {
-            int top = 0;  // the upper hull of the steps behind
-            for (int j = 0; j < 2 * w; ++j) {
-                const float hj = heights[j];
-                while (top >= 2) {
-                    const int p = stack[top - 1], q = stack[top - 2];
-                    if ((heights[p] - hj) * float(j - q) <= (heights[q] - hj) * float(j - p)) --top;
-                    else break;
-                }
-                if (j >= w) {
-                    float s = 0.0f;
-                    if (top >= 1) {
-                        const int p = stack[top - 1];
-                        s = (heights[p] - hj) / (float(j - p) * stepLength);
-                    }
-                    sc.bwdLine[j - w] = std::max(s, 0.0f);
-                }
-                stack[top++] = j;
-            }
-        }
-        // Scatter the line into the grid: texel (x, Y) receives (1 − f)·v from this line and
-        // f·v from the previous one, which already assigned it, so nothing needs zeroing.
-        // Line 0's first terms belong to texels the last line assigns: held back until then.
-        for (int x = 0; x < w; ++x) {
-            int Y = y0 + sc.texelRow[x];
-            if (Y >= h) Y -= h;
-            const int Y1 = Y + 1 == h ? 0 : Y + 1;
-            const float f = sc.texelFrac[x];
             if (fwd) {
-                const float first = (1 - f) * sc.fwdLine[x];
-                if (y0 == 0) sc.fwdFirst[x] = first;
-                else fwd[Y * rowStride + x] += first;
-                fwd[Y1 * rowStride + x] = f * sc.fwdLine[x];
+                float* dst = sc.fwdSegment.data();  // step j's slope at dst[j − w]
+                int top = 0;  // stack[0..top) holds the upper hull of the steps ahead
+                for (int j = length - 1; j >= w; --j) {
+                    const float hj = heights[j];
+                    // Pop hull points under the line from j to the next one: they are no
+                    // horizon for j nor for any step behind it.
+                    while (top >= 2) {
+                        const int p = stack[top - 1], q = stack[top - 2];
+                        if ((heights[p] - hj) * float(q - j) <= (heights[q] - hj) * float(p - j)) --top;
+                        else break;
+                    }
+                    if (j < end) {
+                        float slope = 0.0f;
+                        if (top >= 1) {
+                            const int p = stack[top - 1];
+                            slope = (heights[p] - hj) / (float(p - j) * stepLength);
+                        }
+                        dst[j - w] = std::max(slope, 0.0f);
+                    }
+                    stack[top++] = j;
+                }
             }
             if (bwd) {
-                const float first = (1 - f) * sc.bwdLine[x];
-                if (y0 == 0) sc.bwdFirst[x] = first;
-                else bwd[Y * rowStride + x] += first;
-                bwd[Y1 * rowStride + x] = f * sc.bwdLine[x];
+                float* dst = sc.bwdSegment.data();
+                int top = 0;  // the upper hull of the steps behind
+                for (int j = 0; j < end; ++j) {
+                    const float hj = heights[j];
+                    while (top >= 2) {
+                        const int p = stack[top - 1], q = stack[top - 2];
+                        if ((heights[p] - hj) * float(j - q) <= (heights[q] - hj) * float(j - p)) --top;
+                        else break;
+                    }
+                    if (j >= w) {
+                        float slope = 0.0f;
+                        if (top >= 1) {
+                            const int p = stack[top - 1];
+                            slope = (heights[p] - hj) / (float(j - p) * stepLength);
+                        }
+                        dst[j - w] = std::max(slope, 0.0f);
+                    }
+                    stack[top++] = j;
+                }
+            }
+            // Column x of the line that starts at row y0 passes just below row y0 + rowOffset[x].
+            for (int i = 0; i < lines; ++i) {
+                const int y0 = lineRow(s, i0 + i);
+                const float* f = sc.fwdSegment.data() + size_t(i) * w;
+                const float* b = sc.bwdSegment.data() + size_t(i) * w;
+                for (int x = 0; x < w; ++x) {
+                    int Y = y0 + rowOffset[x];
+                    if (Y >= h) Y -= h;
+                    if (fwd) fwd[size_t(Y) * w + x] = f[x];
+                    if (bwd) bwd[size_t(Y) * w + x] = b[x];
+                }
             }
         }
     }
-    for (int x = 0; x < w; ++x) {
-        const size_t i = sc.texelRow[x] * rowStride + x;  // line 0's row at x
-        if (fwd) fwd[i] += sc.fwdFirst[x];
-        if (bwd) bwd[i] += sc.bwdFirst[x];
+    if (transposedOutput) {
+        if (fwd) linesToTexelsTransposed(fwd, w, h, rowFrac, fwdOut);
+        if (bwd) linesToTexelsTransposed(bwd, w, h, rowFrac, bwdOut);
+    } else {
+        if (fwd) linesToTexels(fwd, w, h, rowFrac, sc.lastRow);
+        if (bwd) linesToTexels(bwd, w, h, rowFrac, sc.lastRow);
     }
 }
 
@@ -295,6 +339,27 @@ void accumulateSectorRow(const float* table, int w, const int* indexA, const flo
     }
 }
 
+// Table position of sin(horizon elevation) = slope / √(1 + slope²) (vectorises).
+void tableCoordinates(const float* __restrict slope, int w, int* __restrict index,
+                      float* __restrict frac) {
+    for (int x = 0; x < w; ++x) {
+        const float u = slope[x] / std::sqrt(1.0f + slope[x] * slope[x]) * (kTableSize - 1);
+        const int i = std::min(int(u), kTableSize - 2);
+        index[x] = i;
+        frac[x] = u - float(i);
+    }
+}
+
+// The row's accumulator lane `lane` (texel-major, 32 lanes) to an SH plane's row: written by
+// the first batch, added to by later ones. Lane by lane: the 25 planes' rows share cache sets
+// (planes are a power of two apart), so writing them all in one pass thrashes the cache.
+void emitLane(const float* acc, int w, int lane, float* dst, bool first) {
+    if (first)
+        for (int x = 0; x < w; ++x) dst[x] = acc[size_t(x) * 32 + lane];
+    else
+        for (int x = 0; x < w; ++x) dst[x] += acc[size_t(x) * 32 + lane];
+}
+
 // One unit of sweep work: an azimuth (forward) and optionally its opposite (backward) that
 // share line geometry; `transposed` sweeps the transposed grid (directions nearer to ±y).
 struct SweepTask {
@@ -358,19 +423,10 @@ void sweepTasksInto(const std::vector<float>& hf, const std::vector<float>& hfT,
             const SweepTask& t = tasks[size_t(i)];
             float* fwd = t.forward >= 0 ? slopes + size_t(slot(t.forward)) * plane : nullptr;
             float* bwd = t.backward >= 0 ? slopes + size_t(slot(t.backward)) * plane : nullptr;
-            if (!t.transposed) {
-                sweepLinePair(hf.data(), w, h, t.dy, fwd, bwd, scratch);
-                continue;
-            }
-            // The transposed grid's slopes are written in its own layout (row-contiguous),
-            // then block-transposed: scattering them straight into the output would miss the
-            // cache on every texel.
-            scratch.fwdPlane.resize(fwd ? plane : 0);
-            scratch.bwdPlane.resize(bwd ? plane : 0);
-            sweepLinePair(hfT.data(), h, w, t.dy, fwd ? scratch.fwdPlane.data() : nullptr,
-                          bwd ? scratch.bwdPlane.data() : nullptr, scratch);
-            if (fwd) transposeInto(scratch.fwdPlane.data(), h, w, fwd);
-            if (bwd) transposeInto(scratch.bwdPlane.data(), h, w, bwd);
+            // Directions nearer to ±y sweep the transposed grid; their slopes are transposed
+            // back on the way out.
+            if (t.transposed) sweepLinePair(hfT.data(), h, w, t.dy, fwd, bwd, true, scratch);
+            else sweepLinePair(hf.data(), w, h, t.dy, fwd, bwd, false, scratch);
         }
     }, cancel);
 }
@@ -445,6 +501,14 @@ Image computeMesostructureFeatures(const Image& height, const MesostructureParam
     alignas(64) float pairSign[16];
     for (int q = 0; q < 16; ++q) pairSign[q] = q < kPolarPairs && pairM[q] % 2 ? -1.0f : 1.0f;
     const std::vector<float> hfT = transposedIfNeeded(hf, w, h, tasks);
+    // Output channel of accumulator lane q (cos part of pair q) and 16 + q (its sin part).
+    int laneChannel[32];
+    std::fill(std::begin(laneChannel), std::end(laneChannel), -1);
+    for (int q = 0; q < kPolarPairs; ++q) {
+        const int l = pairL[q], m = pairM[q];
+        laneChannel[q] = 4 + l * (l + 1) + m;
+        if (m > 0) laneChannel[16 + q] = 4 + l * (l + 1) - m;
+    }
 
     // Groups are swept and projected in batches: the slopes of one batch live in a buffer
     // reused by the next, and the output's SH planes accumulate across batches. Holding all N
@@ -469,25 +533,15 @@ Image computeMesostructureFeatures(const Image& height, const MesostructureParam
             std::vector<float> acc(size_t(w) * 32);
             std::vector<int> indexA(w), indexB(w);
             std::vector<float> fracA(w), fracB(w);
-            // Table position of sin(horizon elevation) = slope / √(1 + slope²); vectorises.
-            auto tableCoordinates = [&](const float* slope, int* index, float* frac) {
-                for (int x = 0; x < w; ++x) {
-                    const float u =
-                        slope[x] / std::sqrt(1.0f + slope[x] * slope[x]) * (kTableSize - 1);
-                    const int i = std::min(int(u), kTableSize - 2);
-                    index[x] = i;
-                    frac[x] = u - float(i);
-                }
-            };
             for (int y = y0; y < y1; ++y) {
                 std::fill(acc.begin(), acc.end(), 0.0f);
                 for (int k = g0; k < g1; ++k) {
                     const float* planeA = slopes.get() + size_t(k - g0) * planesPerGroup * plane;
-                    tableCoordinates(planeA + size_t(y) * w, indexA.data(), fracA.data());
+                    tableCoordinates(planeA + size_t(y) * w, w, indexA.data(), fracA.data());
                     const float* wc = weightCos[k].data();
                     const float* ws = weightSin[k].data();
                     if (paired)
-                        tableCoordinates(planeA + plane + size_t(y) * w, indexB.data(),
+                        tableCoordinates(planeA + plane + size_t(y) * w, w, indexB.data(),
                                          fracB.data());
                     accumulateSectorRow(table, w, indexA.data(), fracA.data(),
                                         paired ? indexB.data() : nullptr, fracB.data(),
@@ -495,19 +549,9 @@ Image computeMesostructureFeatures(const Image& height, const MesostructureParam
                 }
                 // The first batch writes the SH planes, later ones add to them (in batch
                 // order, so the sums are the same for any thread count).
-                const bool first = g0 == 0;
-                auto emit = [&](int channel, int lane) {
-                    float* dst = out.row(channel, y);
-                    if (first)
-                        for (int x = 0; x < w; ++x) dst[x] = acc[size_t(x) * 32 + lane];
-                    else
-                        for (int x = 0; x < w; ++x) dst[x] += acc[size_t(x) * 32 + lane];
-                };
-                for (int q = 0; q < kPolarPairs; ++q) {
-                    const int l = pairL[q], m = pairM[q];
-                    emit(4 + l * (l + 1) + m, q);
-                    if (m > 0) emit(4 + l * (l + 1) - m, 16 + q);
-                }
+                for (int lane = 0; lane < 32; ++lane)
+                    if (laneChannel[lane] >= 0)
+                        emitLane(acc.data(), w, lane, out.row(laneChannel[lane], y), g0 == 0);
             }
         }, cancel, 4);
         if (progress) progress(0.05f + 0.95f * float(g1) / float(groups));

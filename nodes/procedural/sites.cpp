@@ -1,9 +1,12 @@
 #include "nodes/procedural/sites.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <string>
 
 #include "graph/error.h"
@@ -54,6 +57,10 @@ struct DensitySampler {
     int blocksX = 1, blocksY = 1;
     std::vector<float> blockMax;
     std::vector<double> blockCdf;  // inclusive prefix of blockMax × texel count
+    // guide[g]: the first block whose prefix exceeds g / kGuideSize of the total, so a search
+    // starts next to its answer (Chen & Asau's guide table; same block as a binary search).
+    static constexpr int kGuideSize = 4096;
+    std::vector<int> guide;
     double meanDensity = 1.0;
 
     int blockX0(int bx) const { return int(int64_t(bx) * image->width() / blocksX); }
@@ -102,7 +109,24 @@ struct DensitySampler {
                        double(blockY0(by + 1) - blockY0(by));
                 blockCdf[b] = acc;
             }
+        guide.resize(kGuideSize);
+        size_t b = 0;
+        for (int g = 0; g < kGuideSize; ++g) {
+            while (b + 1 < blockCdf.size() && blockCdf[b] <= guideStart(g)) ++b;
+            guide[size_t(g)] = int(b);
+        }
         return acc > 0.0 && meanDensity > 0.0;
+    }
+
+    double guideStart(int g) const { return blockCdf.back() * double(g) / kGuideSize; }
+
+    // The first block whose prefix exceeds `target` (the last block if none does).
+    size_t findBlock(double target) const {
+        int g = std::min(int(target / blockCdf.back() * kGuideSize), kGuideSize - 1);
+        while (g > 0 && guideStart(g) > target) --g;  // rounding: start at or below target
+        size_t b = size_t(guide[size_t(g)]);
+        while (b + 1 < blockCdf.size() && blockCdf[b] <= target) ++b;
+        return b;
     }
 
     // A point distributed with probability ∝ density; also returns the density there.
@@ -110,9 +134,7 @@ struct DensitySampler {
         const int w = image->width(), h = image->height();
         for (;;) {
             const double target = rng.uniformDouble() * blockCdf.back();
-            size_t b = size_t(std::upper_bound(blockCdf.begin(), blockCdf.end(), target) -
-                              blockCdf.begin());
-            b = std::min(b, blockCdf.size() - 1);
+            const size_t b = findBlock(target);
             const int bx = int(b % size_t(blocksX)), by = int(b / size_t(blocksX));
             const int x0 = blockX0(bx), y0 = blockY0(by);
             const int x = std::min(x0 + int(rng.uniform() * float(blockX0(bx + 1) - x0)), w - 1);
@@ -201,11 +223,16 @@ std::vector<glm::vec2> blueNoiseSamples(int count, const Image* density, uint64_
     //    Yuksel's weight limiting d̂ = max(d, 2·r_min), r_min = r·β·(1 − (N/M)^γ).
     constexpr float kBeta = 0.65f, kGamma = 1.5f;  // kAlpha = 8, unrolled below
     const float limitFactor = kBeta * (1.0f - std::pow(float(count) / float(candidates), kGamma));
-    // Neighbour lists are built per chunk in parallel and concatenated in index order.
+    // Neighbour lists are built per chunk of candidates in parallel and used in place: candidate
+    // i's neighbours are chunkLists[i / kChunk][begin[i], begin[i] + its count). Its weight is
+    // the sum over its list in list order (cell order of the neighbours): fixed, so identical
+    // for any thread count.
     constexpr int kChunk = 512;
     const int chunks = (candidates + kChunk - 1) / kChunk;
     std::vector<std::vector<Neighbour>> chunkLists(static_cast<size_t>(chunks));
     std::vector<std::vector<int>> chunkCounts(static_cast<size_t>(chunks));
+    std::vector<int> begin(static_cast<size_t>(candidates), 0);
+    std::vector<float> weights(size_t(candidates), 0.0f);
     parallelFor(
         0, chunks, 1,
         [&](int64_t c0, int64_t c1) {
@@ -213,6 +240,8 @@ std::vector<glm::vec2> blueNoiseSamples(int count, const Image* density, uint64_
                 auto& list = chunkLists[size_t(c)];
                 auto& counts = chunkCounts[size_t(c)];
                 list.reserve(size_t(kChunk) * 24);
+                thread_local std::vector<float> pairRadius;  // r of each pair found
+                pairRadius.clear();
                 const int i0 = int(c) * kChunk, i1 = std::min(candidates, i0 + kChunk);
                 for (int i = i0; i < i1; ++i) {
                     const float px = pos[size_t(i)].x, py = pos[size_t(i)].y;
@@ -240,10 +269,8 @@ std::vector<glm::vec2> blueNoiseSamples(int count, const Image* density, uint64_
                             if (d2 >= 4.0f * r * r) continue;
                             const int j = sortedIndex[size_t(k)];
                             if (j == i) continue;
-                            const float d = std::max(std::sqrt(d2), 2.0f * r * limitFactor);
-                            const float t = 1.0f - d / (2.0f * r);
-                            const float t2 = t * t, t4 = t2 * t2;
-                            list.push_back({j, t4 * t4});  // t^kAlpha
+                            list.push_back({j, d2});  // the weight follows below
+                            pairRadius.push_back(r);
                         }
                     };
                     const bool general = allX || allY;
@@ -269,64 +296,78 @@ std::vector<glm::vec2> blueNoiseSamples(int count, const Image* density, uint64_
                     }
                     counts.push_back(int(list.size() - before));
                 }
+                // The weights in a pass of their own: square root and divide vectorise there.
+                for (size_t k = 0; k < list.size(); ++k) {
+                    const float r = pairRadius[k];
+                    const float d = std::max(std::sqrt(list[k].weight), 2.0f * r * limitFactor);
+                    const float t = 1.0f - d / (2.0f * r);
+                    const float t2 = t * t, t4 = t2 * t2;
+                    list[k].weight = t4 * t4;  // t^kAlpha
+                }
+                int offset = 0;
+                for (size_t local = 0; local < counts.size(); ++local) {
+                    const int i = i0 + int(local);
+                    begin[size_t(i)] = offset;
+                    float sum = 0.0f;
+                    for (int k = offset; k < offset + counts[local]; ++k) sum += list[size_t(k)].weight;
+                    weights[size_t(i)] = sum;
+                    offset += counts[local];
+                }
             }
         },
         cancel);
 
-    std::vector<int> start(size_t(candidates) + 1, 0);
-    std::vector<Neighbour> neighbours;
-    {
-        size_t total = 0;
-        for (const auto& l : chunkLists) total += l.size();
-        neighbours.reserve(total);
-        int i = 0;
-        for (int c = 0; c < chunks; ++c) {
-            neighbours.insert(neighbours.end(), chunkLists[size_t(c)].begin(),
-                              chunkLists[size_t(c)].end());
-            for (int n : chunkCounts[size_t(c)]) {
-                start[size_t(i) + 1] = start[size_t(i)] + n;
-                ++i;
-            }
-        }
-    }
-    // Weights summed in list order (cell order of the neighbours): fixed, so identical for
-    // any thread count.
-    std::vector<float> weights(size_t(candidates), 0.0f);
-    for (int i = 0; i < candidates; ++i)
-        for (int k = start[size_t(i)]; k < start[size_t(i) + 1]; ++k)
-            weights[size_t(i)] += neighbours[size_t(k)].weight;
-
-    // 4. Eliminate the most crowded sample until `count` remain. Weights only decrease, so a
-    //    lazy max-heap suffices: an entry whose key is stale is re-pushed with its current
-    //    weight when it reaches the top. The sample eliminated is always the one with the
-    //    largest (current weight, index), exactly as with an eagerly updated heap.
-    struct Entry {
-        float weight;
-        int index;
-        bool operator<(const Entry& o) const {
-            return weight < o.weight || (weight == o.weight && index < o.index);
-        }
+    auto neighboursOf = [&](int i) {
+        const auto& list = chunkLists[size_t(i / kChunk)];
+        const int b = begin[size_t(i)], n = chunkCounts[size_t(i / kChunk)][size_t(i % kChunk)];
+        return std::span<const Neighbour>(list.data() + b, size_t(n));
     };
-    std::vector<Entry> heap;
-    heap.reserve(size_t(candidates) * 2);
-    for (int i = 0; i < candidates; ++i) heap.push_back({weights[size_t(i)], i});
-    std::make_heap(heap.begin(), heap.end());
-    std::vector<char> alive(size_t(candidates), 1);
-    for (int remaining = candidates; remaining > count;) {
-        std::pop_heap(heap.begin(), heap.end());
-        const Entry top = heap.back();
-        heap.pop_back();
-        if (top.weight != weights[size_t(top.index)]) {  // stale: weight has dropped since
-            heap.push_back({weights[size_t(top.index)], top.index});
-            std::push_heap(heap.begin(), heap.end());
-            continue;
+
+    // 4. Eliminate the most crowded sample until `count` remain: an indexed max-heap on
+    //    (weight, index), so the sample eliminated is always the one with the largest current
+    //    weight (ties: the larger index). Weights only decrease: a neighbour's entry sifts down.
+    //    Each entry is one 64-bit key, the weight's bits made order-preserving above the
+    //    index, so one unsigned compare orders (weight, index) and the child choice needs no
+    //    branch; siblings share a cache line.
+    auto key = [](float weight, int index) {
+        const uint32_t bits = std::bit_cast<uint32_t>(weight);
+        const uint32_t ordered = bits & 0x80000000u ? ~bits : bits | 0x80000000u;
+        return uint64_t(ordered) << 32 | uint32_t(index);
+    };
+    auto weightOf = [](uint64_t k) {
+        const uint32_t ordered = uint32_t(k >> 32);
+        return std::bit_cast<float>(ordered & 0x80000000u ? ordered & 0x7FFFFFFFu : ~ordered);
+    };
+    auto indexOf = [](uint64_t k) { return int(uint32_t(k)); };
+    std::vector<uint64_t> heap(static_cast<size_t>(candidates));
+    std::vector<int> slotOf(heap.size());  // −1 once eliminated
+    int heapSize = candidates;
+    auto siftDown = [&](int slot) {
+        const uint64_t item = heap[size_t(slot)];
+        for (;;) {
+            int child = 2 * slot + 1;
+            if (child >= heapSize) break;
+            if (child + 1 < heapSize) child += heap[size_t(child) + 1] > heap[size_t(child)];
+            if (heap[size_t(child)] <= item) break;
+            heap[size_t(slot)] = heap[size_t(child)];
+            slotOf[size_t(indexOf(heap[size_t(slot)]))] = slot;
+            slot = child;
         }
-        const int victim = top.index;
-        alive[size_t(victim)] = 0;
-        --remaining;
-        for (int k = start[size_t(victim)]; k < start[size_t(victim) + 1]; ++k) {
-            const Neighbour& n = neighbours[size_t(k)];
-            if (alive[size_t(n.index)]) weights[size_t(n.index)] -= n.weight;
+        heap[size_t(slot)] = item;
+        slotOf[size_t(indexOf(item))] = slot;
+    };
+    for (int i = 0; i < candidates; ++i) heap[size_t(i)] = key(weights[size_t(i)], i), slotOf[size_t(i)] = i;
+    for (int slot = candidates / 2 - 1; slot >= 0; --slot) siftDown(slot);
+    while (heapSize > count) {
+        const int victim = indexOf(heap[0]);
+        slotOf[size_t(victim)] = -1;
+        heap[0] = heap[size_t(--heapSize)];
+        siftDown(0);
+        for (const Neighbour& n : neighboursOf(victim)) {
+            const int slot = slotOf[size_t(n.index)];
+            if (slot < 0) continue;
+            heap[size_t(slot)] = key(weightOf(heap[size_t(slot)]) - n.weight, n.index);
+            siftDown(slot);
         }
     }
     if (cancel) cancel->checkCancelled();
@@ -334,7 +375,7 @@ std::vector<glm::vec2> blueNoiseSamples(int count, const Image* density, uint64_
     std::vector<glm::vec2> kept;
     kept.reserve(static_cast<size_t>(count));
     for (int i = 0; i < candidates; ++i)
-        if (alive[size_t(i)]) kept.push_back(pos[size_t(i)]);
+        if (slotOf[size_t(i)] >= 0) kept.push_back(pos[size_t(i)]);
     return kept;
 }
 

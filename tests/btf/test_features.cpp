@@ -169,8 +169,9 @@ private slots:
     }
 
     void tiles() {
-        // Each tile of the 2×2 tiled field has the single tile's features (the sweeps see one
-        // period either way; height and normals exactly, occlusion up to far-horizon effects).
+        // Each tile of the 2×2 tiled field has the single tile's features (the sweeps see at least one
+        // period either way; height and normals exactly, occlusion up to direction snapping, which
+        // depends on the width, and far-horizon effects).
         Image hf = testField(24, 16);
         Image big = Image::single(48, 32);
         for (int y = 0; y < 32; ++y)
