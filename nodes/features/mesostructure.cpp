@@ -113,17 +113,27 @@ void linesToTexels(float* plane, int w, int h, const float* rowFrac, std::vector
 }
 
 // The same from `plane` (not modified) into `out`, transposed: texel (x, Y) goes to
-// out[x · h + Y]. In 32 × 32 blocks, so neither side misses the cache on every texel.
+// out[x · h + Y]. Per 32 × 32 block: blend rows into a small tile (vectorises), then write the
+// tile's columns as contiguous runs of the output. Writing the output column-wise straight
+// from the rows put 32 stores a power of two apart into the same few cache sets.
 void linesToTexelsTransposed(const float* plane, int w, int h, const float* rowFrac, float* out) {
     constexpr int B = 32;
+    alignas(64) float tile[B][B];
     for (int by = 0; by < h; by += B)
-        for (int bx = 0; bx < w; bx += B)
-            for (int Y = by; Y < std::min(by + B, h); ++Y) {
-                const float* row = plane + size_t(Y) * w;
-                const float* below = plane + size_t(Y > 0 ? Y - 1 : h - 1) * w;
-                for (int x = bx; x < std::min(bx + B, w); ++x)
-                    out[size_t(x) * h + Y] = rowFrac[x] * below[x] + (1 - rowFrac[x]) * row[x];
+        for (int bx = 0; bx < w; bx += B) {
+            const int ny = std::min(B, h - by), nx = std::min(B, w - bx);
+            for (int i = 0; i < ny; ++i) {
+                const int Y = by + i;
+                const float* row = plane + size_t(Y) * w + bx;
+                const float* below = plane + size_t(Y > 0 ? Y - 1 : h - 1) * w + bx;
+                const float* f = rowFrac + bx;
+                for (int j = 0; j < nx; ++j) tile[i][j] = f[j] * below[j] + (1 - f[j]) * row[j];
             }
+            for (int j = 0; j < nx; ++j) {
+                float* dst = out + size_t(bx + j) * h + by;
+                for (int i = 0; i < ny; ++i) dst[i] = tile[i][j];
+            }
+        }
 }
 
 // With `transposedOutput` the slopes go to fwd / bwd in the transposed layout (an h × w grid):
@@ -350,14 +360,24 @@ void tableCoordinates(const float* __restrict slope, int w, int* __restrict inde
     }
 }
 
-// The row's accumulator lane `lane` (texel-major, 32 lanes) to an SH plane's row: written by
-// the first batch, added to by later ones. Lane by lane: the 25 planes' rows share cache sets
-// (planes are a power of two apart), so writing them all in one pass thrashes the cache.
-void emitLane(const float* acc, int w, int lane, float* dst, bool first) {
-    if (first)
-        for (int x = 0; x < w; ++x) dst[x] = acc[size_t(x) * 32 + lane];
-    else
-        for (int x = 0; x < w; ++x) dst[x] += acc[size_t(x) * 32 + lane];
+// The row's accumulators (texel-major, 32 lanes) to the SH planes' rows: dst[lane] (null for an
+// unused lane) is written by the first batch, added to by later ones. In runs of 16 texels, so
+// each plane's cache line is written whole at once: the 25 planes are a power of two apart and
+// share cache sets, and touching them texel by texel thrashed the cache.
+void emitRow(const float* acc, int w, float* const* dst, bool first) {
+    constexpr int kRun = 16;
+    for (int x0 = 0; x0 < w; x0 += kRun) {
+        const int n = std::min(kRun, w - x0);
+        for (int lane = 0; lane < 32; ++lane) {
+            if (!dst[lane]) continue;
+            float* d = dst[lane] + x0;
+            const float* a = acc + size_t(x0) * 32 + lane;
+            if (first)
+                for (int i = 0; i < n; ++i) d[i] = a[size_t(i) * 32];
+            else
+                for (int i = 0; i < n; ++i) d[i] += a[size_t(i) * 32];
+        }
+    }
 }
 
 // One unit of sweep work: an azimuth (forward) and optionally its opposite (backward) that
@@ -549,9 +569,10 @@ Image computeMesostructureFeatures(const Image& height, const MesostructureParam
                 }
                 // The first batch writes the SH planes, later ones add to them (in batch
                 // order, so the sums are the same for any thread count).
+                float* dst[32];
                 for (int lane = 0; lane < 32; ++lane)
-                    if (laneChannel[lane] >= 0)
-                        emitLane(acc.data(), w, lane, out.row(laneChannel[lane], y), g0 == 0);
+                    dst[lane] = laneChannel[lane] >= 0 ? out.row(laneChannel[lane], y) : nullptr;
+                emitRow(acc.data(), w, dst, g0 == 0);
             }
         }, cancel, 4);
         if (progress) progress(0.05f + 0.95f * float(g1) / float(groups));
