@@ -173,10 +173,13 @@ void forEachLine(int width, int height, bool columns, const float* in, const int
     parallelFor(
         0, strips, 1,
         [&](int64_t s0, int64_t s1) {
-            // Per pool thread, reused: no allocation per call.
+            // Per pool thread, reused: no allocation per call. A strip's columns are stored
+            // `stride` apart, one cache line more than the height: a power-of-two stride would
+            // put the strip's 32 values of a row into the same cache set.
+            const size_t stride = size_t(height) + 16;
             thread_local std::vector<float> a, b;
             thread_local std::vector<int32_t> ai, bi;
-            a.resize(size_t(kStripWidth) * height);
+            a.resize(size_t(kStripWidth) * stride);
             b.resize(a.size());
             ai.resize(a.size());
             bi.resize(a.size());
@@ -184,18 +187,18 @@ void forEachLine(int width, int height, bool columns, const float* in, const int
                 const int x0 = int(s) * kStripWidth, n = std::min(kStripWidth, width - x0);
                 for (int y = 0; y < height; ++y)
                     for (int i = 0; i < n; ++i) {
-                        a[size_t(i) * height + y] = in[size_t(y) * width + x0 + i];
-                        if (inOwner) ai[size_t(i) * height + y] = inOwner[size_t(y) * width + x0 + i];
+                        a[size_t(i) * stride + y] = in[size_t(y) * width + x0 + i];
+                        if (inOwner) ai[size_t(i) * stride + y] = inOwner[size_t(y) * width + x0 + i];
                     }
                 for (int i = 0; i < n; ++i) {
-                    const size_t c = size_t(i) * height;
+                    const size_t c = size_t(i) * stride;
                     body(x0 + i, a.data() + c, inOwner ? ai.data() + c : nullptr, b.data() + c,
                          bi.data() + c);
                 }
                 for (int y = 0; y < height; ++y)
                     for (int i = 0; i < n; ++i) {
-                        out[size_t(y) * width + x0 + i] = b[size_t(i) * height + y];
-                        outOwner[size_t(y) * width + x0 + i] = bi[size_t(i) * height + y];
+                        out[size_t(y) * width + x0 + i] = b[size_t(i) * stride + y];
+                        outOwner[size_t(y) * width + x0 + i] = bi[size_t(i) * stride + y];
                     }
             }
         },
