@@ -258,7 +258,12 @@ std::vector<glm::vec2> blueNoiseSamples(int count, const Image* density, uint64_
                     // crossed the border; (p − q) + off negates exactly when i and j swap, so
                     // both members of a pair compute the same distance. A range covering the
                     // whole grid uses the general shortest toroidal difference instead.
+                    // Every scanned candidate is written and kept only if it is a neighbour
+                    // (the count advances by the test): no branch to mispredict.
                     auto scan = [&](int begin, int end, float offX, float offY, bool general) {
+                        size_t n = list.size();
+                        list.resize(n + size_t(end - begin));
+                        pairRadius.resize(list.size());
                         for (int k = begin; k < end; ++k) {
                             const float r = std::min(ri, sortedR[size_t(k)]);
                             const float dx = general ? torusDelta(px, sortedX[size_t(k)])
@@ -266,12 +271,13 @@ std::vector<glm::vec2> blueNoiseSamples(int count, const Image* density, uint64_
                             const float dy = general ? torusDelta(py, sortedY[size_t(k)])
                                                      : (py - sortedY[size_t(k)]) + offY;
                             const float d2 = dx * dx + dy * dy;
-                            if (d2 >= 4.0f * r * r) continue;
                             const int j = sortedIndex[size_t(k)];
-                            if (j == i) continue;
-                            list.push_back({j, d2});  // the weight follows below
-                            pairRadius.push_back(r);
+                            list[n] = {j, d2};  // the weight follows below
+                            pairRadius[n] = r;
+                            n += size_t((d2 < 4.0f * r * r) & (j != i));
                         }
+                        list.resize(n);
+                        pairRadius.resize(n);
                     };
                     const bool general = allX || allY;
                     for (int gy = allY ? 0 : ya; gy <= (allY ? grid - 1 : yb); ++gy) {
