@@ -161,6 +161,28 @@ NeighbourhoodPca computeNeighbourhoodPca(const Image& image, const std::vector<O
     return pca;
 }
 
+namespace {
+
+// acc[d · stride + x] += b[d] · src[(x + shift) mod W] for the D accumulator rows (b[d] = 0
+// skipped). The projection's hot loop: also compiled for AVX2 (the same multiplies and adds, no
+// FMA contraction, so the same bits) and picked at load time.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void addShiftedRow(float* __restrict acc, size_t stride, int D, const float* __restrict src,
+                   int W, int shift, const float* b) {
+    const int split = W - shift;
+    for (int d = 0; d < D; ++d) {
+        if (b[d] == 0.0f) continue;
+        float* a = acc + size_t(d) * stride;
+        const float bd = b[d];
+        for (int x = 0; x < split; ++x) a[x] += bd * src[x + shift];
+        for (int x = split; x < W; ++x) a[x] += bd * src[x - split];
+    }
+}
+
+}  // namespace
+
 Image projectNeighbourhoods(const NeighbourhoodPca& pca, const Image& image, int spacing,
                             const CancelToken* cancel) {
     const int C = image.channelCount(), W = image.width(), H = image.height(), D = pca.dims;
@@ -183,26 +205,26 @@ Image projectNeighbourhoods(const NeighbourhoodPca& pca, const Image& image, int
     std::vector<std::string> names;
     for (int d = 0; d < D; ++d) names.push_back("app" + std::to_string(d));
     Image out(W, H, names);
+    // A row's D accumulators live in a scratch block whose rows are one cache line more than
+    // the width apart: the output's planes (and the input's) are a power of two apart, so
+    // accumulating straight into them put every row touched into the same few cache sets.
+    const size_t stride = size_t(W) + 16;
     parallelForRows(
         H,
         [&](int y0, int y1) {
+            std::vector<float> rowAcc(size_t(D) * stride), coefs(static_cast<size_t>(D));
             for (int y = y0; y < y1; ++y) {
-                for (int d = 0; d < D; ++d) std::fill_n(out.row(d, y), W, -constant[d]);
+                for (int d = 0; d < D; ++d) std::fill_n(rowAcc.data() + d * stride, W, -constant[d]);
                 for (size_t o = 0; o < pca.offsets.size(); ++o) {
                     const int yy = wrapIndex(y + pca.offsets[o].dy * spacing, H);
                     const int shift = wrapIndex(pca.offsets[o].dx * spacing, W);
                     for (int c = 0; c < C; ++c) {
-                        const float* src = image.row(c, yy);
-                        for (int d = 0; d < D; ++d) {
-                            const float b = folded[size_t(d) * M + o * C + c];
-                            if (b == 0.0f) continue;
-                            float* acc = out.row(d, y);
-                            const int split = W - shift;
-                            for (int x = 0; x < split; ++x) acc[x] += b * src[x + shift];
-                            for (int x = split; x < W; ++x) acc[x] += b * src[x - split];
-                        }
+                        for (int d = 0; d < D; ++d) coefs[d] = folded[size_t(d) * M + o * C + c];
+                        addShiftedRow(rowAcc.data(), stride, D, image.row(c, yy), W, shift,
+                                      coefs.data());
                     }
                 }
+                for (int d = 0; d < D; ++d) std::copy_n(rowAcc.data() + d * stride, W, out.row(d, y));
             }
         },
         cancel, 4);
