@@ -88,33 +88,30 @@ int runInfo(ArgReader& r) {
         if (r.flag("--json")) json = true;
         else throw UsageError("unexpected argument '" + r.peek() + "'");
     }
-    std::string format = btfFormatName(file);
-    std::string description = describeBtfFormat(file);
-    auto btf = loadBtf(file);
-    uint64_t bytes = btfSourceBytes(file);
+    const BtfSummary info = summarizeBtf(file);
     if (json) {
         Json out = Json::object();
         out.set("file", file)
-            .set("format", format)
-            .set("format_description", description)
-            .set("width", btf->width())
-            .set("height", btf->height())
+            .set("format", info.format)
+            .set("format_description", info.description)
+            .set("width", info.width)
+            .set("height", info.height)
             .set("channels", Json::array().push("R").push("G").push("B"))
             .set("storage", "half")
-            .set("bytes", size_t(bytes))
-            .set("light_count", btf->lights().directions.size())
-            .set("view_count", btf->views().directions.size())
-            .set("lights", directionsJson(btf->lights()))
-            .set("views", directionsJson(btf->views()));
+            .set("bytes", size_t(info.bytes))
+            .set("light_count", info.lights.directions.size())
+            .set("view_count", info.views.directions.size())
+            .set("lights", directionsJson(info.lights))
+            .set("views", directionsJson(info.views));
         std::cout << out.dump() << "\n";
     } else {
         std::cout << file << "\n"
-                  << "  format    " << description << "\n"
-                  << "  size      " << btf->width() << " x " << btf->height() << " texels\n"
+                  << "  format    " << info.description << "\n"
+                  << "  size      " << info.width << " x " << info.height << " texels\n"
                   << "  channels  R G B (linear, half storage)\n"
-                  << "  lights    " << btf->lights().directions.size() << ": " << ringSummary(btf->lights()) << "\n"
-                  << "  views     " << btf->views().directions.size() << ": " << ringSummary(btf->views()) << "\n"
-                  << "  bytes     " << bytes << "\n";
+                  << "  lights    " << info.lights.directions.size() << ": " << ringSummary(info.lights) << "\n"
+                  << "  views     " << info.views.directions.size() << ": " << ringSummary(info.views) << "\n"
+                  << "  bytes     " << info.bytes << "\n";
     }
     return kExitOk;
 }

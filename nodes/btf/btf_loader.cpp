@@ -87,18 +87,68 @@ std::string describeBtfFormat(const std::string& path) {
     return {};
 }
 
+namespace {
+
+uint64_t fileBytes(const std::filesystem::path& path) {
+    std::error_code ec;
+    const auto n = std::filesystem::file_size(path, ec);
+    return ec ? 0 : n;
+}
+
+uint64_t imageSetBytes(const ImageSetLayout& layout) {
+    uint64_t total = 0;
+    for (const auto& f : layout.files) total += fileBytes(f);
+    return total;
+}
+
+}  // namespace
+
 uint64_t btfSourceBytes(const std::string& path) {
     std::error_code ec;
-    if (!std::filesystem::is_directory(path, ec)) {
-        auto n = std::filesystem::file_size(path, ec);
-        return ec ? 0 : n;
+    if (!std::filesystem::is_directory(path, ec)) return fileBytes(path);
+    return imageSetBytes(scanImageSet(path));
+}
+
+BtfSummary summarizeBtf(const std::string& path) {
+    BtfSummary s;
+    switch (detect(path)) {
+        case Kind::Mgbtf: {
+            const BtfPtr btf = openMgbtf(path);
+            s.format = "mgbtf";
+            s.description = describeBtfFormat(path);
+            s.width = btf->width();
+            s.height = btf->height();
+            s.lights = btf->lights();
+            s.views = btf->views();
+            s.bytes = fileBytes(path);
+            break;
+        }
+        case Kind::Ubo2014: {
+            const Ubo2014Header header = readUbo2014Header(path);
+            s.format = "ubo2014";
+            s.description = describeUbo2014(header);
+            s.width = header.width;
+            s.height = header.height;
+            s.lights = header.lights;
+            s.views = header.views;
+            s.bytes = fileBytes(path);
+            break;
+        }
+        case Kind::ImageSet: {
+            const ImageSetLayout layout = scanImageSet(path);
+            const Image first = readMeasuredImage(layout.files.front().string(),
+                                                  ExrColorSpace::Auto, layout.naming);
+            s.format = "image-set";
+            s.description = describeImageSet(layout);
+            s.width = first.width();
+            s.height = first.height();
+            s.lights = layout.lights;
+            s.views = layout.views;
+            s.bytes = imageSetBytes(layout);
+            break;
+        }
     }
-    uint64_t total = 0;
-    for (const auto& f : scanImageSet(path).files) {
-        auto n = std::filesystem::file_size(f, ec);
-        if (!ec) total += n;
-    }
-    return total;
+    return s;
 }
 
 }  // namespace mg

@@ -31,4 +31,17 @@ std::string describeBtfFormat(const std::string& path);
 // Bytes on disk: the file's size, or the sum of the images of an image set.
 uint64_t btfSourceBytes(const std::string& path);
 
+// What `btf info` shows, read with as little work as each format allows: a .mgbtf is
+// memory-mapped and validated, a UBO2014 file's header is parsed, an image set's file names are
+// scanned once and only its first image is decoded (for the size). So a set whose images
+// differ in size or hold a corrupt file passes here; loadBtf (and `btf convert`) report it.
+struct BtfSummary {
+    std::string format;       // btfFormatName
+    std::string description;  // describeBtfFormat
+    int width = 0, height = 0;
+    AngularSampling lights, views;
+    uint64_t bytes = 0;  // btfSourceBytes
+};
+BtfSummary summarizeBtf(const std::string& path);
+
 }  // namespace mg

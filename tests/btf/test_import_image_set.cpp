@@ -428,6 +428,26 @@ private slots:
                     {"tl015_pl000_tv030_pv090.png' is 4 x 2", "is 4 x 3"});
     }
 
+    void summaryDecodesOnlyTheFirstImage() {
+        std::string d = writeUtiaPngSet("summary", 4, 3);
+        const BtfSummary s = summarizeBtf(d);
+        auto full = loadBtf(d);
+        QCOMPARE(s.format, std::string("image-set"));
+        QCOMPARE(s.description, describeBtfFormat(d));
+        QCOMPARE(s.width, 4);
+        QCOMPARE(s.height, 3);
+        QCOMPARE(s.lights.directions, full->lights().directions);
+        QCOMPARE(s.views.directions, full->views().directions);
+        QCOMPARE(s.bytes, btfSourceBytes(d));
+        uint64_t sum = 0;
+        for (const auto& e : fs::directory_iterator(d)) sum += fs::file_size(e.path());
+        QCOMPARE(s.bytes, sum);
+        // A corrupt image after the first: the summary does not see it, the import names it.
+        writeFileAtomic(d + "/tl015_pl000_tv030_pv090.png", "garbage, not a PNG");
+        QCOMPARE(summarizeBtf(d).width, 4);
+        expectError([&] { loadBtf(d); }, {"tl015_pl000_tv030_pv090.png"});
+    }
+
     void corruptImages() {
         std::string d = writeUtiaPngSet("corrupt", 2, 2);
         writeFileAtomic(d + "/tl015_pl000_tv030_pv090.png", "garbage, not a PNG");

@@ -323,6 +323,15 @@ private slots:
         auto any = loadBtf(file);
         QVERIFY(dynamic_cast<const Ubo2014Btf*>(any.get()) != nullptr);
         QCOMPARE(any->value(2, 1, 1, 2), btf->value(2, 1, 1, 2));
+        // `btf info` reads the header only and reports what the full load gives.
+        const BtfSummary summary = summarizeBtf(file);
+        QCOMPARE(summary.format, std::string("ubo2014"));
+        QCOMPARE(summary.description, info);
+        QCOMPARE(summary.width, any->width());
+        QCOMPARE(summary.height, any->height());
+        QCOMPARE(summary.lights.directions, any->lights().directions);
+        QCOMPARE(summary.views.directions, any->views().directions);
+        QCOMPARE(summary.bytes, uint64_t(std::filesystem::file_size(file)));
     }
 
     // Cut the file at every header offset and at many payload offsets: always an mg::Error
@@ -468,6 +477,12 @@ private slots:
         auto n = loadBtf(native);
         QCOMPARE(n->value(1, 0, 3, 4), glm::vec3(0.25f, 0.5f, 0.75f));
         QCOMPARE(btfSourceBytes(native), uint64_t(std::filesystem::file_size(native)));
+        const BtfSummary summary = summarizeBtf(native);
+        QCOMPARE(summary.format, std::string("mgbtf"));
+        QCOMPARE(summary.width, 2);
+        QCOMPARE(summary.height, 1);
+        QCOMPARE(summary.lights.directions, smallSampling().directions);
+        QCOMPARE(summary.bytes, btfSourceBytes(native));
         expectError([&] { loadBtf(path("missing.btf")); }, {"missing.btf", "does not exist"});
         const std::string empty = path("emptydir");
         std::filesystem::create_directories(empty);
