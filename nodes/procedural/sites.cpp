@@ -348,22 +348,35 @@ std::vector<glm::vec2> blueNoiseSamples(int count, const Image* density, uint64_
     std::vector<uint64_t> heap(static_cast<size_t>(candidates));
     std::vector<int> slotOf(heap.size());  // −1 once eliminated
     int heapSize = candidates;
+    // Four children per node (half the depth); the largest of four is chosen with selects.
     auto siftDown = [&](int slot) {
         const uint64_t item = heap[size_t(slot)];
         for (;;) {
-            int child = 2 * slot + 1;
-            if (child >= heapSize) break;
-            if (child + 1 < heapSize) child += heap[size_t(child) + 1] > heap[size_t(child)];
-            if (heap[size_t(child)] <= item) break;
-            heap[size_t(slot)] = heap[size_t(child)];
-            slotOf[size_t(indexOf(heap[size_t(slot)]))] = slot;
-            slot = child;
+            const int first = 4 * slot + 1;
+            if (first >= heapSize) break;
+            int best = first;
+            uint64_t bestKey = heap[size_t(first)];
+            if (first + 3 < heapSize) {
+                for (int c = first + 1; c < first + 4; ++c) {
+                    const uint64_t k = heap[size_t(c)];
+                    const bool larger = k > bestKey;
+                    best = larger ? c : best;
+                    bestKey = larger ? k : bestKey;
+                }
+            } else {
+                for (int c = first + 1; c < heapSize; ++c)
+                    if (heap[size_t(c)] > bestKey) best = c, bestKey = heap[size_t(c)];
+            }
+            if (bestKey <= item) break;
+            heap[size_t(slot)] = bestKey;
+            slotOf[size_t(indexOf(bestKey))] = slot;
+            slot = best;
         }
         heap[size_t(slot)] = item;
         slotOf[size_t(indexOf(item))] = slot;
     };
     for (int i = 0; i < candidates; ++i) heap[size_t(i)] = key(weights[size_t(i)], i), slotOf[size_t(i)] = i;
-    for (int slot = candidates / 2 - 1; slot >= 0; --slot) siftDown(slot);
+    for (int slot = (candidates - 2) / 4; slot >= 0; --slot) siftDown(slot);
     while (heapSize > count) {
         const int victim = indexOf(heap[0]);
         slotOf[size_t(victim)] = -1;
