@@ -60,33 +60,6 @@ BtfPtr loadBtf(const std::string& path, const BtfLoadOptions& options) {
     return nullptr;
 }
 
-std::string btfFormatName(const std::string& path) {
-    switch (detect(path)) {
-        case Kind::Mgbtf:
-            return "mgbtf";
-        case Kind::Ubo2014:
-            readUbo2014Header(path);
-            return "ubo2014";
-        case Kind::ImageSet:
-            scanImageSet(path);
-            return "image-set";
-    }
-    return {};
-}
-
-std::string describeBtfFormat(const std::string& path) {
-    switch (detect(path)) {
-        case Kind::Mgbtf:
-            openMgbtf(path);  // validates
-            return "mgbtf (MesoGraph native, version " + std::to_string(kMgbtfVersion) + ")";
-        case Kind::Ubo2014:
-            return describeUbo2014(readUbo2014Header(path));
-        case Kind::ImageSet:
-            return describeImageSet(scanImageSet(path));
-    }
-    return {};
-}
-
 namespace {
 
 uint64_t fileBytes(const std::filesystem::path& path) {
@@ -95,19 +68,7 @@ uint64_t fileBytes(const std::filesystem::path& path) {
     return ec ? 0 : n;
 }
 
-uint64_t imageSetBytes(const ImageSetLayout& layout) {
-    uint64_t total = 0;
-    for (const auto& f : layout.files) total += fileBytes(f);
-    return total;
-}
-
 }  // namespace
-
-uint64_t btfSourceBytes(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(path, ec)) return fileBytes(path);
-    return imageSetBytes(scanImageSet(path));
-}
 
 BtfSummary summarizeBtf(const std::string& path) {
     BtfSummary s;
@@ -115,7 +76,7 @@ BtfSummary summarizeBtf(const std::string& path) {
         case Kind::Mgbtf: {
             const BtfPtr btf = openMgbtf(path);
             s.format = "mgbtf";
-            s.description = describeBtfFormat(path);
+            s.description = "mgbtf (MesoGraph native, version " + std::to_string(kMgbtfVersion) + ")";
             s.width = btf->width();
             s.height = btf->height();
             s.lights = btf->lights();
@@ -144,7 +105,7 @@ BtfSummary summarizeBtf(const std::string& path) {
             s.height = first.height();
             s.lights = layout.lights;
             s.views = layout.views;
-            s.bytes = imageSetBytes(layout);
+            for (const auto& f : layout.files) s.bytes += fileBytes(f);
             break;
         }
     }

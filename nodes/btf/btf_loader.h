@@ -3,7 +3,8 @@
 //   .mgbtf        MesoGraph native (btf_file.h), memory-mapped
 //   .btf          Bonn UBO2014 DFMF (import_ubo2014.h), factors kept, values reconstructed
 //   a folder      Bonn UBO2003/ATRIUM or UTIA image set (import_image_set.h), decoded to half
-// `btf.source` and `mesograph-cli btf info|sample|slice|convert` go through loadBtf.
+// `btf.source` and `mesograph-cli btf sample|slice|convert` go through loadBtf, `btf info`
+// through summarizeBtf.
 #include <string>
 
 #include "graph/btf.h"
@@ -20,27 +21,17 @@ struct BtfLoadOptions {
 // missing, unrecognised, truncated or inconsistent input.
 BtfPtr loadBtf(const std::string& path, const BtfLoadOptions& options = {});
 
-// Short format name without loading the payload: "mgbtf", "ubo2014" or "image-set".
-// Throws mg::Error naming the file if it is none of them.
-std::string btfFormatName(const std::string& path);
-
-// One line describing what the file holds, for `btf info` (format, variant, sampling):
-// e.g. "ubo2014 (Bonn DFMF '!DFMF08FCR', meta version 4, colour model 11, …)".
-std::string describeBtfFormat(const std::string& path);
-
-// Bytes on disk: the file's size, or the sum of the images of an image set.
-uint64_t btfSourceBytes(const std::string& path);
-
 // What `btf info` shows, read with as little work as each format allows: a .mgbtf is
 // memory-mapped and validated, a UBO2014 file's header is parsed, an image set's file names are
 // scanned once and only its first image is decoded (for the size). So a set whose images
 // differ in size or hold a corrupt file passes here; loadBtf (and `btf convert`) report it.
 struct BtfSummary {
-    std::string format;       // btfFormatName
-    std::string description;  // describeBtfFormat
+    std::string format;       // "mgbtf", "ubo2014" or "image-set"
+    std::string description;  // one line: format, variant, sampling, e.g. "ubo2014 (Bonn DFMF
+                              // '!DFMF08FCR', meta version 4, colour model 11, …)"
     int width = 0, height = 0;
     AngularSampling lights, views;
-    uint64_t bytes = 0;  // btfSourceBytes
+    uint64_t bytes = 0;  // on disk: the file's size, or the sum of an image set's images
 };
 BtfSummary summarizeBtf(const std::string& path);
 

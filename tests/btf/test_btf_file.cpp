@@ -60,7 +60,7 @@ private slots:
             for (int x = 0; x < 5; ++x)
                 for (int v = 0; v < 81; v += 4)
                     for (int l = 0; l < 13; ++l) QCOMPARE(read->value(x, y, l, v), btf.value(x, y, l, v));
-        QCOMPARE(btfFormatName(path), std::string("mgbtf"));
+        QCOMPARE(summarizeBtf(path).format, std::string("mgbtf"));
         QCOMPARE(hashBtfContent(*read), hashBtfContent(btf));
 
         // Writing the mapped BTF (generic path, value by value) reproduces the file byte for byte.

@@ -235,7 +235,7 @@ private slots:
         auto btf = loadBtf(d);
         QCOMPARE(btf->width(), w);
         QCOMPARE(btf->height(), h);
-        QCOMPARE(btfFormatName(d), std::string("image-set"));
+        QCOMPARE(summarizeBtf(d).format, std::string("image-set"));
         double worst = 0;
         for (int v = 0; v < 2; ++v)
             for (int l = 0; l < 3; ++l)
@@ -433,12 +433,11 @@ private slots:
         const BtfSummary s = summarizeBtf(d);
         auto full = loadBtf(d);
         QCOMPARE(s.format, std::string("image-set"));
-        QCOMPARE(s.description, describeBtfFormat(d));
+        QCOMPARE(s.description, describeImageSet(scanImageSet(d)));
         QCOMPARE(s.width, 4);
         QCOMPARE(s.height, 3);
         QCOMPARE(s.lights.directions, full->lights().directions);
         QCOMPARE(s.views.directions, full->views().directions);
-        QCOMPARE(s.bytes, btfSourceBytes(d));
         uint64_t sum = 0;
         for (const auto& e : fs::directory_iterator(d)) sum += fs::file_size(e.path());
         QCOMPARE(s.bytes, sum);
@@ -493,8 +492,8 @@ private slots:
             cancelled = true;
         }
         QVERIFY(cancelled);
-        QCOMPARE(btfSourceBytes(d) > 0, true);
-        QVERIFY(describeBtfFormat(d).find("UTIA names, png, 3 lights x 2 views") !=
+        QCOMPARE(summarizeBtf(d).bytes > 0, true);
+        QVERIFY(summarizeBtf(d).description.find("UTIA names, png, 3 lights x 2 views") !=
                 std::string::npos);
     }
 };

@@ -316,17 +316,16 @@ private slots:
             check(*loadUbo2014(file, o), mode);
         }
         // The loader picks the importer by content.
-        QCOMPARE(btfFormatName(file), std::string("ubo2014"));
-        std::string info = describeBtfFormat(file);
+        const BtfSummary summary = summarizeBtf(file);
+        QCOMPARE(summary.format, std::string("ubo2014"));
+        const std::string info = summary.description;
         QVERIFY2(info.find("colour model " + std::to_string(model)) != std::string::npos,
                  info.c_str());
         auto any = loadBtf(file);
         QVERIFY(dynamic_cast<const Ubo2014Btf*>(any.get()) != nullptr);
         QCOMPARE(any->value(2, 1, 1, 2), btf->value(2, 1, 1, 2));
         // `btf info` reads the header only and reports what the full load gives.
-        const BtfSummary summary = summarizeBtf(file);
-        QCOMPARE(summary.format, std::string("ubo2014"));
-        QCOMPARE(summary.description, info);
+        QCOMPARE(summary.description, describeUbo2014(readUbo2014Header(file)));
         QCOMPARE(summary.width, any->width());
         QCOMPARE(summary.height, any->height());
         QCOMPARE(summary.lights.directions, any->lights().directions);
@@ -472,17 +471,15 @@ private slots:
         d.set(1, 0, 3, 4, {0.25f, 0.5f, 0.75f});
         const std::string native = path("native.data");
         writeMgbtf(native, d);
-        QCOMPARE(btfFormatName(native), std::string("mgbtf"));
-        QVERIFY(describeBtfFormat(native).find("mgbtf") == 0);
         auto n = loadBtf(native);
         QCOMPARE(n->value(1, 0, 3, 4), glm::vec3(0.25f, 0.5f, 0.75f));
-        QCOMPARE(btfSourceBytes(native), uint64_t(std::filesystem::file_size(native)));
         const BtfSummary summary = summarizeBtf(native);
         QCOMPARE(summary.format, std::string("mgbtf"));
+        QVERIFY(summary.description.find("mgbtf") == 0);
         QCOMPARE(summary.width, 2);
         QCOMPARE(summary.height, 1);
         QCOMPARE(summary.lights.directions, smallSampling().directions);
-        QCOMPARE(summary.bytes, btfSourceBytes(native));
+        QCOMPARE(summary.bytes, uint64_t(std::filesystem::file_size(native)));
         expectError([&] { loadBtf(path("missing.btf")); }, {"missing.btf", "does not exist"});
         const std::string empty = path("emptydir");
         std::filesystem::create_directories(empty);
