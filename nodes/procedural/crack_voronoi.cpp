@@ -118,6 +118,23 @@ SiteGeometry buildGeometry(const SiteSet& sites, int size, bool pointSites) {
     return g;
 }
 
+// Calls visit(tx, ty) with the texel of every sample along site s's segments, a quarter texel
+// apart, segment by segment from one end to the other (repeats included).
+template <typename Visit>
+void forEachSiteSample(const SiteGeometry& g, int s, Visit&& visit) {
+    const int n = g.size;
+    for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
+        const Segment& seg = g.segments[k];
+        const float length = 2.0f * std::sqrt(seg.hx * seg.hx + seg.hy * seg.hy);
+        const int steps = int(std::ceil(length * 4.0f));
+        for (int i = 0; i <= steps; ++i) {
+            const float t = steps ? 2.0f * float(i) / float(steps) - 1.0f : 0.0f;
+            visit(wrapIndex(int(std::floor(seg.mx + t * seg.hx)), n),
+                  wrapIndex(int(std::floor(seg.my + t * seg.hy)), n));
+        }
+    }
+}
+
 // Seeds for the first transform: every texel a site's segments pass through (sampled at
 // quarter texels) carries that site; where sites share a texel the nearer one keeps it.
 void rasteriseSites(const SiteGeometry& g, std::vector<int32_t>& seedSite) {
@@ -130,27 +147,19 @@ void rasteriseSites(const SiteGeometry& g, std::vector<int32_t>& seedSite) {
     for (int s = 0; s < sites; ++s) {
         if (!g.full(s)) continue;  // weak sites are grown into the cells afterwards
         int lastTexel = -1;
-        for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
-            const Segment& seg = g.segments[k];
-            const float length = 2.0f * std::sqrt(seg.hx * seg.hx + seg.hy * seg.hy);
-            const int steps = int(std::ceil(length * 4.0f));
-            for (int i = 0; i <= steps; ++i) {
-                const float t = steps ? 2.0f * float(i) / float(steps) - 1.0f : 0.0f;
-                const int tx = wrapIndex(int(std::floor(seg.mx + t * seg.hx)), n);
-                const int ty = wrapIndex(int(std::floor(seg.my + t * seg.hy)), n);
-                const int texel = ty * n + tx;
-                if (texel == lastTexel) continue;
-                lastTexel = texel;
-                int32_t& owner = seedSite[texel];
-                if (owner == s) continue;
-                if (owner >= 0) {
-                    const float mine = centreDistance2(s, tx, ty);
-                    const float theirs = centreDistance2(owner, tx, ty);
-                    if (mine > theirs || (mine == theirs && owner < s)) continue;
-                }
-                owner = s;
+        forEachSiteSample(g, s, [&](int tx, int ty) {
+            const int texel = ty * n + tx;
+            if (texel == lastTexel) return;
+            lastTexel = texel;
+            int32_t& owner = seedSite[texel];
+            if (owner == s) return;
+            if (owner >= 0) {
+                const float mine = centreDistance2(s, tx, ty);
+                const float theirs = centreDistance2(owner, tx, ty);
+                if (mine > theirs || (mine == theirs && owner < s)) return;
             }
-        }
+            owner = s;
+        });
     }
 }
 
@@ -262,16 +271,7 @@ void growWeakSites(const SiteGeometry& g, std::vector<int32_t>& label,
             if (mine < theirs || (mine == theirs && s < owner)) label[texel] = s;
             if (mine - theirs < slack) queue.push_back(int32_t(texel));
         };
-        for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
-            const Segment& seg = g.segments[k];
-            const float length = 2.0f * std::sqrt(seg.hx * seg.hx + seg.hy * seg.hy);
-            const int steps = int(std::ceil(length * 4.0f));
-            for (int i = 0; i <= steps; ++i) {
-                const float t = steps ? 2.0f * float(i) / float(steps) - 1.0f : 0.0f;
-                visit(wrapIndex(int(std::floor(seg.mx + t * seg.hx)), n),
-                      wrapIndex(int(std::floor(seg.my + t * seg.hy)), n));
-            }
-        }
+        forEachSiteSample(g, s, visit);
         for (size_t head = 0; head < queue.size(); ++head) {
             const int y = int(queue[head] / n), x = int(queue[head] % n);
             for (int dy = -1; dy <= 1; ++dy)
