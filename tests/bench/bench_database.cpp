@@ -42,11 +42,11 @@ void db_reconstruct_abrdf(benchmark::State& state) {
 }
 BENCHMARK(db_reconstruct_abrdf)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
-// Weights + blended view from cached syntheses + one render of the 256² result under a light
-// (what the editor and the render.btf node show after a slider change). renderBtf locates the
-// interpolation weights of the light/view pair once per image; btfSlice (the variant below)
-// locates them once per texel.
-void db_blend_256_3(benchmark::State& state) {
+// A 256² leather target, the syntheses cached by a first blend, then per iteration: the
+// weights for a new slider value, the blended view of the 3 active materials and `image`, an
+// image of it (what the editor and the render.btf node show after a slider change).
+template <typename ImageOf>
+void runBlend(benchmark::State& state, ImageOf image) {
     auto db = benchDatabase();
     mg::LeatherRecipe r = mg::leatherRecipes()[0];
     r.seed = 77;
@@ -60,35 +60,28 @@ void db_blend_256_3(benchmark::State& state) {
         sliders[0] = 0.4f + 0.001f * float(i++ % 100);
         auto btf = mg::blendDatabase(db, target, sliders, 1.0f, 0.0f, sp);
         if (btf->layers().size() != 3) state.SkipWithError("expected 3 active materials");
+        const mg::Image shown = image(*btf);
+        benchmark::DoNotOptimize(shown.pixels().data());
+    }
+    state.SetItemsProcessed(state.iterations() * 256 * 256);  // target texels
+}
+
+// renderBtf locates the interpolation weights of the light/view pair once per image.
+void db_blend_256_3(benchmark::State& state) {
+    runBlend(state, [](const mg::Btf& btf) {
         mg::BtfRenderDirections dirs;
         dirs.lightTheta = 21.6f;  // the direction (0.3, 0.2, 0.93) of the slice variant
         dirs.lightPhi = 33.7f;
-        mg::Image image = mg::renderBtf(*btf, dirs);
-        benchmark::DoNotOptimize(image.pixels().data());
-    }
-    state.SetItemsProcessed(state.iterations() * 256 * 256);  // target texels
+        return mg::renderBtf(btf, dirs);
+    });
 }
 BENCHMARK(db_blend_256_3)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // The same with the generic btfSlice (per-texel interpolation lookup), as first measured.
 void db_blend_256_3_slice(benchmark::State& state) {
-    auto db = benchDatabase();
-    mg::LeatherRecipe r = mg::leatherRecipes()[0];
-    r.seed = 77;
-    r.sites = 400;
-    const mg::Image target = mg::leatherHeightfield(r, 256);
-    mg::DatabaseSynthesisParams sp;
-    std::vector<float> sliders = {0.5f, 0.5f, 0.5f, 0.5f};
-    mg::blendDatabase(db, target, sliders, 1.0f, 0.0f, sp);
-    int i = 0;
-    for (auto _ : state) {
-        sliders[0] = 0.4f + 0.001f * float(i++ % 100);
-        auto btf = mg::blendDatabase(db, target, sliders, 1.0f, 0.0f, sp);
-        mg::Image slice = mg::btfSlice(*btf, glm::normalize(glm::vec3(0.3f, 0.2f, 0.93f)),
-                                       {0.0f, 0.0f, 1.0f});
-        benchmark::DoNotOptimize(slice.pixels().data());
-    }
-    state.SetItemsProcessed(state.iterations() * 256 * 256);
+    runBlend(state, [](const mg::Btf& btf) {
+        return mg::btfSlice(btf, glm::normalize(glm::vec3(0.3f, 0.2f, 0.93f)), {0.0f, 0.0f, 1.0f});
+    });
 }
 BENCHMARK(db_blend_256_3_slice)->UseRealTime()->Unit(benchmark::kMillisecond);
 
