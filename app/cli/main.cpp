@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli_common.h"
+#include "graph/allocator.h"
 #include "graph/error.h"
 #include "graph/graph_file.h"
 
@@ -114,6 +115,7 @@ int run(const std::vector<std::string>& args) {
 }  // namespace mg::cli
 
 int main(int argc, char** argv) {
+    mg::configureAllocator();
     try {
         return mg::cli::run(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const std::exception& e) {

@@ -1,3 +1,7 @@
 #include "editor_app.h"
+#include "graph/allocator.h"
 
-int main(int argc, char** argv) { return mg::runEditor(argc, argv); }
+int main(int argc, char** argv) {
+    mg::configureAllocator();
+    return mg::runEditor(argc, argv);
+}
