@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "graph/image.h"
@@ -95,6 +96,147 @@ void lowerEnvelope(int n, int margin, const float* f, int* v, float* z, int* arg
     }
 }
 
+// Short-range alternative to the envelope. Where every texel has a candidate within a few
+// texels (dense borders: the crack case), min_q f(q) + (x − q)² is found faster by trying
+// q = x ± 1, x ± 2, … for a run of texels at once and stopping when dq² reaches the largest
+// best value of the run: exact (no farther q can win, as f ≥ 0), vectorised across the run,
+// and in the column direction it reads whole rows, so no transpose is needed. Ties go to the
+// smaller q, as in the envelope: a candidate below x wins ties, one above x loses them.
+// Used when every f(x) ≤ reach² with reach ≤ kWindowReach (beyond it the envelope is cheaper)
+// and 2·reach < n (each q is then met at its cyclic distance first).
+constexpr int kWindowReach = 48;
+constexpr int kRun = 64;  // texels tried together
+
+bool windowApplies(float maxDistance, int n) {
+    return maxDistance <= float(kWindowReach) && 2 * (int(std::ceil(maxDistance)) + 1) < n;
+}
+
+// Eight lanes (GCC vector extensions: one AVX register, or two SSE ones in the default clone),
+// moved with memcpy (unaligned, and no vector-typed function arguments).
+using Floats8 = float __attribute__((vector_size(32)));
+using Ints8 = int32_t __attribute__((vector_size(32)));
+
+// best/who of a run against the candidates f[i] + dd (`orEqual`: ties go to the candidate).
+template <bool orEqual>
+inline void relaxRun(float* best, int32_t* who, const float* f, const int32_t* owner, float dd) {
+    for (int i = 0; i < kRun; i += 8) {
+        Floats8 c, b;
+        Ints8 o, w;
+        std::memcpy(&c, f + i, sizeof c);
+        std::memcpy(&b, best + i, sizeof b);
+        std::memcpy(&o, owner + i, sizeof o);
+        std::memcpy(&w, who + i, sizeof w);
+        c += dd;
+        const Ints8 better = orEqual ? (c <= b) : (c < b);
+        b = better ? c : b;
+        w = better ? o : w;
+        std::memcpy(best + i, &b, sizeof b);
+        std::memcpy(who + i, &w, sizeof w);
+    }
+}
+
+inline float runMaximum(const float* best) {
+    Floats8 m, b;
+    std::memcpy(&m, best, sizeof m);
+    for (int i = 8; i < kRun; i += 8) {
+        std::memcpy(&b, best + i, sizeof b);
+        m = m > b ? m : b;
+    }
+    float r = m[0];
+    for (int j = 1; j < 8; ++j) r = std::max(r, m[j]);
+    return r;
+}
+
+// One cyclic line of n values f ≥ 0 with owners, given padded: pf[reach + i] = f(i mod n) for
+// i in [−reach, n + reach), then kRun more entries (any finite value); 2·reach < n. Writes d2
+// and owner, or returns false (the line is left to the envelope) if some texel's nearest
+// candidate may lie reach or more away.
+__attribute__((target_clones("avx2", "default"))) bool windowAlongLine(
+    int n, int reach, const float* pf, const int32_t* po, float* d2, int32_t* owner) {
+    for (int x0 = 0; x0 < n; x0 += kRun) {
+        const int m = std::min(kRun, n - x0);
+        const float* f = pf + reach + x0;
+        const int32_t* o = po + reach + x0;
+        float best[kRun];
+        int32_t who[kRun];
+        for (int i = 0; i < kRun; ++i) {
+            best[i] = i < m ? f[i] : 0.0f;  // lanes past the line end stay 0: never the maximum
+            who[i] = o[i];
+        }
+        float worst = runMaximum(best);
+        for (int dq = 1; float(dq) * float(dq) < worst; ++dq) {
+            if (dq >= reach) return false;
+            const float dd = float(dq) * float(dq);
+            relaxRun<true>(best, who, f - dq, o - dq, dd);
+            relaxRun<false>(best, who, f + dq, o + dq, dd);
+            worst = runMaximum(best);
+        }
+        std::copy(best, best + m, d2 + x0);
+        std::copy(who, who + m, owner + x0);
+    }
+    return true;
+}
+
+// Across the rows of a width×height grid: d2(x, y) = min_q f(x, q) + (y − q)², f ≥ 0 row-major,
+// every f ≤ reach². Parallel over rows.
+__attribute__((target_clones("avx2", "default"))) void windowAcrossRowsChunk(
+    int width, int height, int y0, int y1, const float* f, const int32_t* fOwner, float* d2,
+    int32_t* owner) {
+    for (int y = y0; y < y1; ++y)
+        for (int x0 = 0; x0 < width; x0 += kRun) {
+            const int m = std::min(kRun, width - x0);
+            const size_t at = size_t(y) * width + x0;
+            float best[kRun];
+            int32_t who[kRun];
+            float rowF[kRun];
+            int32_t rowO[kRun];
+            for (int i = 0; i < kRun; ++i) {
+                best[i] = i < m ? f[at + i] : 0.0f;
+                who[i] = i < m ? fOwner[at + i] : -1;
+                rowF[i] = 0.0f;
+                rowO[i] = -1;
+            }
+            float worst = runMaximum(best);
+            for (int dq = 1; float(dq) * float(dq) < worst; ++dq) {
+                const float dd = float(dq) * float(dq);
+                // Rows above y (smaller q) win ties, rows below lose them.
+                const size_t above = size_t(wrapNear(y - dq, height)) * width + x0;
+                const size_t below = size_t(wrapNear(y + dq, height)) * width + x0;
+                if (m == kRun) {
+                    relaxRun<true>(best, who, f + above, fOwner + above, dd);
+                    relaxRun<false>(best, who, f + below, fOwner + below, dd);
+                } else {  // a short last run: copy the rows' ends into full runs
+                    std::copy(f + above, f + above + m, rowF);
+                    std::copy(fOwner + above, fOwner + above + m, rowO);
+                    relaxRun<true>(best, who, rowF, rowO, dd);
+                    std::copy(f + below, f + below + m, rowF);
+                    std::copy(fOwner + below, fOwner + below + m, rowO);
+                    relaxRun<false>(best, who, rowF, rowO, dd);
+                }
+                worst = runMaximum(best);
+            }
+            std::copy(best, best + m, d2 + at);
+            std::copy(who, who + m, owner + at);
+        }
+}
+
+// Largest value of a width×height grid (+∞ if any is), in parallel.
+float gridMaximum(int width, int height, const float* values, const CancelToken* cancel) {
+    std::vector<float> rowMax(size_t(height), 0.0f);
+    parallelForRows(
+        height,
+        [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y) {
+                const float* row = values + size_t(y) * width;
+                float m = 0.0f;
+                for (int x = 0; x < width; ++x) m = row[x] > m ? row[x] : m;
+                rowMax[size_t(y)] = m;
+            }
+        },
+        cancel);
+    return *std::max_element(rowMax.begin(), rowMax.end());
+}
+
 }  // namespace
 
 void periodicNearestSeed(int width, int height, const uint8_t* seed,
@@ -117,6 +259,8 @@ void periodicNearestSeed(int width, int height, const uint8_t* seed,
             const int maxMargin = (width + 1) / 2;
             std::vector<float> g2(width), z(size_t(width) + 2 * maxMargin + 2);
             std::vector<int> v(size_t(width) + 2 * maxMargin + 2), column(width);
+            std::vector<float> padded, d2(width);
+            std::vector<int32_t> paddedColumn;
             for (int y = y0; y < y1; ++y) {
                 const int32_t* rowOfSeed = nearestRow.data() + size_t(y) * width;
                 int maxDy = 0;
@@ -138,8 +282,22 @@ void periodicNearestSeed(int width, int height, const uint8_t* seed,
                     std::fill_n(out, width, -1);  // no seed at all (every row is the same)
                     continue;
                 }
-                const int margin = anyEmpty ? maxMargin : std::min(maxMargin, maxDy + 1);
-                lowerEnvelope(width, margin, g2.data(), v.data(), z.data(), column.data());
+                const int reach = std::min(maxDy + 1, kWindowReach);
+                bool windowed = 2 * reach < width;
+                if (windowed) {
+                    padded.assign(size_t(width) + 2 * reach + kRun, 0.0f);
+                    paddedColumn.assign(padded.size(), 0);
+                    for (int i = -reach; i < width + reach; ++i) {
+                        padded[size_t(i + reach)] = g2[size_t(wrapNear(i, width))];
+                        paddedColumn[size_t(i + reach)] = i;  // unwrapped, as from the envelope
+                    }
+                    windowed = windowAlongLine(width, reach, padded.data(), paddedColumn.data(),
+                                               d2.data(), column.data());
+                }
+                if (!windowed) {
+                    const int margin = anyEmpty ? maxMargin : std::min(maxMargin, maxDy + 1);
+                    lowerEnvelope(width, margin, g2.data(), v.data(), z.data(), column.data());
+                }
                 for (int x = 0; x < width; ++x) {
                     const int c = wrapNear(column[x], width);
                     out[x] = rowOfSeed[c] * width + c;
@@ -247,6 +405,85 @@ void nearestPointOnLine(int n, const float* offset, float* distance, int32_t* ow
     }
 }
 
+// nearestPointOnLine for every column at once, row by row in strips of columns (no transpose,
+// branch-free lanes); owners are texel indices. Same arithmetic as nearestPointOnLine, so the
+// same bits.
+void nearestPointAlongColumns(int width, int height, const float* offset, float* distance,
+                              int32_t* owner, const CancelToken* cancel) {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    const int strips = (width + kStripWidth - 1) / kStripWidth;
+    parallelFor(
+        0, strips, 1,
+        [&](int64_t s0, int64_t s1) {
+            for (int64_t s = s0; s < s1; ++s) {
+                const int x0 = int(s) * kStripWidth, n = std::min(kStripWidth, width - x0);
+                int32_t first[kStripWidth], last[kStripWidth];
+                float pos[kStripWidth];
+                int32_t who[kStripWidth];
+                std::fill(first, first + n, -1);
+                std::fill(last, last + n, -1);
+                for (int y = 0; y < height; ++y) {
+                    const float* row = offset + size_t(y) * width + x0;
+                    for (int i = 0; i < n; ++i) {
+                        const bool has = row[i] == row[i];  // not NaN
+                        first[i] = has && first[i] < 0 ? y : first[i];
+                        last[i] = has ? y : last[i];
+                    }
+                }
+                // Forward: the last point owned before row y (wrapping round from the end).
+                for (int i = 0; i < n; ++i) {
+                    const int l = last[i];
+                    pos[i] = l < 0 ? -kInf
+                                   : float(l - height) + 0.5f + offset[size_t(l) * width + x0 + i];
+                    who[i] = l < 0 ? -1 : int32_t(size_t(l) * width + x0 + i);
+                }
+                for (int y = 0; y < height; ++y) {
+                    if (y > 0) {
+                        const float* prev = offset + size_t(y - 1) * width + x0;
+                        const float base = float(y - 1) + 0.5f;
+                        const int32_t index = int32_t(size_t(y - 1) * width + x0);
+                        for (int i = 0; i < n; ++i) {
+                            const bool has = prev[i] == prev[i];
+                            pos[i] = has ? base + prev[i] : pos[i];
+                            who[i] = has ? index + i : who[i];
+                        }
+                    }
+                    float* out = distance + size_t(y) * width + x0;
+                    int32_t* outOwner = owner + size_t(y) * width + x0;
+                    const float centre = float(y) + 0.5f;
+                    for (int i = 0; i < n; ++i) {
+                        out[i] = centre - pos[i];
+                        outOwner[i] = who[i];
+                    }
+                }
+                // Backward: the first point owned from row y on; keep whichever is nearer.
+                for (int i = 0; i < n; ++i) {
+                    const int f = first[i];
+                    pos[i] = f < 0 ? kInf
+                                   : float(f + height) + 0.5f + offset[size_t(f) * width + x0 + i];
+                    who[i] = f < 0 ? -1 : int32_t(size_t(f) * width + x0 + i);
+                }
+                for (int y = height - 1; y >= 0; --y) {
+                    const float* row = offset + size_t(y) * width + x0;
+                    float* out = distance + size_t(y) * width + x0;
+                    int32_t* outOwner = owner + size_t(y) * width + x0;
+                    const float centre = float(y) + 0.5f;
+                    const int32_t index = int32_t(size_t(y) * width + x0);
+                    for (int i = 0; i < n; ++i) {
+                        const bool has = row[i] == row[i];
+                        pos[i] = has ? centre + row[i] : pos[i];
+                        who[i] = has ? index + i : who[i];
+                        const float d = pos[i] - centre;
+                        const bool nearer = d < out[i];
+                        out[i] = nearer ? d : out[i];
+                        outOwner[i] = nearer ? who[i] : outOwner[i];
+                    }
+                }
+            }
+        },
+        cancel);
+}
+
 // Along one cyclic line of n texels: D(j) = min_q g(q)² + (j − q)² over integer q (g = ∞: no
 // candidate), by the lower envelope of parabolas; the owner of the minimising q is passed on.
 void parabolaEnvelope(int n, const float* g, const int32_t* gOwner, float* d2, int32_t* owner,
@@ -300,25 +537,74 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
     along.resize(count);
     alongOwner.resize(count);
     // Pass 1: along the lines the points lie on; owners become texel indices.
-    forEachLine(
-        width, height, alongColumns, offset, nullptr, along.data(), alongOwner.data(),
-        [&](int line, const float* in, const int32_t*, float* out, int32_t* outOwner) {
-            const int n = alongColumns ? height : width;
-            nearestPointOnLine(n, in, out, outOwner);
-            for (int i = 0; i < n; ++i)
-                if (outOwner[i] >= 0)
-                    outOwner[i] = alongColumns ? outOwner[i] * width + line : line * width + outOwner[i];
-        },
-        cancel);
-    // Pass 2: across them, exact with integer line positions.
-    forEachLine(
-        width, height, !alongColumns, along.data(), alongOwner.data(), dist2.data(), owner.data(),
-        [&](int, const float* in, const int32_t* inOwner, float* out, int32_t* outOwner) {
-            thread_local std::vector<int> v, arg;
-            thread_local std::vector<float> z, f;
-            const int n = alongColumns ? width : height;
-            f.resize(n);
-            parabolaEnvelope(n, in, inOwner, out, outOwner, v, z, f.data(), arg);
+    if (alongColumns) {
+        nearestPointAlongColumns(width, height, offset, along.data(), alongOwner.data(), cancel);
+    } else {
+        parallelForRows(
+            height,
+            [&](int y0, int y1) {
+                for (int y = y0; y < y1; ++y) {
+                    const size_t r = size_t(y) * width;
+                    nearestPointOnLine(width, offset + r, along.data() + r, alongOwner.data() + r);
+                    for (int i = 0; i < width; ++i)
+                        if (alongOwner[r + i] >= 0) alongOwner[r + i] += int32_t(r);
+                }
+            },
+            cancel);
+    }
+    // Pass 2: across them, exact with integer line positions: windowed where every texel has a
+    // point nearby along its line, else the parabola envelope.
+    const int across = alongColumns ? width : height;
+    const float maxAlong = gridMaximum(width, height, along.data(), cancel);
+    if (!windowApplies(maxAlong, across)) {
+        forEachLine(
+            width, height, !alongColumns, along.data(), alongOwner.data(), dist2.data(),
+            owner.data(),
+            [&](int, const float* in, const int32_t* inOwner, float* out, int32_t* outOwner) {
+                thread_local std::vector<int> v, arg;
+                thread_local std::vector<float> z, f;
+                f.resize(across);
+                parabolaEnvelope(across, in, inOwner, out, outOwner, v, z, f.data(), arg);
+            },
+            cancel);
+        return;
+    }
+    const int reach = int(std::ceil(maxAlong)) + 1;
+    if (!alongColumns) {  // points on rows: the window runs across the rows, in place
+        parallelForRows(
+            height,
+            [&](int y0, int y1) {
+                for (size_t i = size_t(y0) * width; i < size_t(y1) * width; ++i)
+                    along[i] *= along[i];
+            },
+            cancel);
+        parallelForRows(
+            height,
+            [&](int y0, int y1) {
+                windowAcrossRowsChunk(width, height, y0, y1, along.data(), alongOwner.data(),
+                                      dist2.data(), owner.data());
+            },
+            cancel);
+        return;
+    }
+    parallelForRows(  // points on columns: the window runs along each row
+        height,
+        [&](int y0, int y1) {
+            thread_local std::vector<float> padded;
+            thread_local std::vector<int32_t> paddedOwner;
+            padded.assign(size_t(width) + 2 * reach + kRun, 0.0f);
+            paddedOwner.assign(padded.size(), -1);
+            for (int y = y0; y < y1; ++y) {
+                const size_t r = size_t(y) * width;
+                for (int i = -reach; i < width + reach; ++i) {
+                    const size_t q = r + size_t(wrapNear(i, width));
+                    padded[size_t(i + reach)] = along[q] * along[q];
+                    paddedOwner[size_t(i + reach)] = alongOwner[q];
+                }
+                // Every along ≤ maxAlong < reach: the window always completes.
+                windowAlongLine(width, reach, padded.data(), paddedOwner.data(),
+                                dist2.data() + r, owner.data() + r);
+            }
         },
         cancel);
 }
