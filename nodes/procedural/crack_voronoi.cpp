@@ -23,6 +23,7 @@ struct Segment {
     float mx, my;       // midpoint (texels, unwrapped)
     float hx, hy;       // half the segment vector
     float invHalfLen2;  // 1 / |half|², 0 for a point
+    float lx, ly;       // midpoint relative to its site's bounding-box centre
 };
 
 struct SiteGeometry {
@@ -31,6 +32,9 @@ struct SiteGeometry {
     std::vector<Segment> segments;
     std::vector<int> firstSegment;  // per site, plus one end marker
     std::vector<float> cogX, cogY;  // centres of gravity (texels, in [0, size))
+    // Per site: bounding-box centre (unwrapped, like the segments) and half extent plus half
+    // a texel: one wrap of the query point relative to the centre serves every segment.
+    std::vector<float> boxX, boxY, reachX, reachY;
     std::vector<float> depth;       // Site::depth
     // Presence p = clamp(depth, 0, 1) (morphing fades sites in and out through their depth) and
     // the multiplicative weight w = p / max p of the weighted Voronoi diagram: a site's cell is
@@ -41,30 +45,39 @@ struct SiteGeometry {
     bool full(int s) const { return weight[s] == 1.0f; }
 };
 
-struct SitePoint {
-    float d2;      // squared distance
-    float ex, ey;  // from the query point to the nearest point of the site
-};
-
 // d − size·round(d / size) for |d| < 8·size; truncation instead of floor() because the
 // baseline x86-64 target has no rounding instruction and this is the innermost loop.
 inline float wrapDelta(float d, float size, float invSize) {
     return d - size * float(int(d * invSize + 8.5f) - 8);
 }
 
-// Exact distance on the torus from (px, py) to site s (each segment's nearest periodic image;
-// exact for segments shorter than half the tile, which any sane site is).
-inline SitePoint distanceToSite(const SiteGeometry& g, int s, float px, float py) {
-    SitePoint best{kInf, 0.0f, 0.0f};
-    const float size = float(g.size);
-    for (int k = g.firstSegment[s], e = g.firstSegment[s + 1]; k < e; ++k) {
+inline float segmentDistance2(const Segment& seg, float vx, float vy) {
+    const float t = std::clamp(-(vx * seg.hx + vy * seg.hy) * seg.invHalfLen2, -1.0f, 1.0f);
+    const float ex = vx + t * seg.hx, ey = vy + t * seg.hy;
+    return ex * ex + ey * ey;
+}
+
+// Exact squared distance on the torus from (px, py) to site s: each segment's nearest periodic
+// image (exact for segments shorter than half the tile, which any sane site is). When the
+// site's whole box lies within half a tile of the query point, the image nearest its centre is
+// the nearest for every segment, so the point is wrapped once instead of once per segment.
+inline float distance2ToSite(const SiteGeometry& g, int s, float px, float py) {
+    float best = kInf;
+    const float size = float(g.size), half = 0.5f * size;
+    const float cx = wrapDelta(g.boxX[s] - px, size, g.invSize);
+    const float cy = wrapDelta(g.boxY[s] - py, size, g.invSize);
+    const int first = g.firstSegment[s], end = g.firstSegment[s + 1];
+    if (std::abs(cx) + g.reachX[s] < half && std::abs(cy) + g.reachY[s] < half) {
+        for (int k = first; k < end; ++k) {
+            const Segment& seg = g.segments[k];
+            best = std::min(best, segmentDistance2(seg, cx + seg.lx, cy + seg.ly));
+        }
+        return best;
+    }
+    for (int k = first; k < end; ++k) {
         const Segment& seg = g.segments[k];
-        const float vx = wrapDelta(seg.mx - px, size, g.invSize);
-        const float vy = wrapDelta(seg.my - py, size, g.invSize);
-        const float t = std::clamp(-(vx * seg.hx + vy * seg.hy) * seg.invHalfLen2, -1.0f, 1.0f);
-        const float ex = vx + t * seg.hx, ey = vy + t * seg.hy;
-        const float d2 = ex * ex + ey * ey;
-        if (d2 < best.d2) best = {d2, ex, ey};
+        best = std::min(best, segmentDistance2(seg, wrapDelta(seg.mx - px, size, g.invSize),
+                                               wrapDelta(seg.my - py, size, g.invSize)));
     }
     return best;
 }
@@ -100,7 +113,7 @@ SiteGeometry buildGeometry(const SiteSet& sites, int size, bool pointSites) {
         g.cogY.push_back(cog.y * scale);
         g.depth.push_back(site.depth);
         auto addPoint = [&](glm::vec2 p) {
-            g.segments.push_back({p.x * scale, p.y * scale, 0.0f, 0.0f, 0.0f});
+            g.segments.push_back({p.x * scale, p.y * scale, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f});
         };
         if (pointSites || site.vertices.size() == 1) {
             addPoint(pointSites ? cog : site.vertices[0] + shift);
@@ -111,10 +124,31 @@ SiteGeometry buildGeometry(const SiteSet& sites, int size, bool pointSites) {
             const glm::vec2 b = (site.vertices[i + 1] + shift) * scale;
             const glm::vec2 m = 0.5f * (a + b), h = 0.5f * (b - a);
             const float len2 = h.x * h.x + h.y * h.y;
-            g.segments.push_back({m.x, m.y, h.x, h.y, len2 > 1e-12f ? 1.0f / len2 : 0.0f});
+            g.segments.push_back({m.x, m.y, h.x, h.y, len2 > 1e-12f ? 1.0f / len2 : 0.0f, 0.0f, 0.0f});
         }
     }
     g.firstSegment.push_back(int(g.segments.size()));
+    const int siteCount = int(g.firstSegment.size()) - 1;
+    for (int s = 0; s < siteCount; ++s) {
+        float x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
+        for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
+            const Segment& seg = g.segments[k];
+            x0 = std::min(x0, seg.mx - std::abs(seg.hx));
+            x1 = std::max(x1, seg.mx + std::abs(seg.hx));
+            y0 = std::min(y0, seg.my - std::abs(seg.hy));
+            y1 = std::max(y1, seg.my + std::abs(seg.hy));
+        }
+        const float cx = 0.5f * (x0 + x1), cy = 0.5f * (y0 + y1);
+        g.boxX.push_back(cx);
+        g.boxY.push_back(cy);
+        // Slack for rounding: a texel more than the half extent.
+        g.reachX.push_back(0.5f * (x1 - x0) + 1.0f);
+        g.reachY.push_back(0.5f * (y1 - y0) + 1.0f);
+        for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
+            g.segments[k].lx = g.segments[k].mx - cx;
+            g.segments[k].ly = g.segments[k].my - cy;
+        }
+    }
     return g;
 }
 
@@ -142,7 +176,7 @@ void rasteriseSites(const SiteGeometry& g, std::vector<int32_t>& seedSite) {
     seedSite.assign(size_t(n) * n, -1);
     const int sites = int(g.firstSegment.size()) - 1;
     auto centreDistance2 = [&](int s, int tx, int ty) {
-        return distanceToSite(g, s, float(tx) + 0.5f, float(ty) + 0.5f).d2;
+        return distance2ToSite(g, s, float(tx) + 0.5f, float(ty) + 0.5f);
     };
     for (int s = 0; s < sites; ++s) {
         if (!g.full(s)) continue;  // weak sites are grown into the cells afterwards
@@ -225,7 +259,7 @@ void refineLabels(const SiteGeometry& g, const std::vector<int32_t>& approx,
                     int best = label;
                     float bestD2 = kInf;
                     for (int i = 0; i < count; ++i) {
-                        const float d2 = distanceToSite(g, candidates[i], px, py).d2;
+                        const float d2 = distance2ToSite(g, candidates[i], px, py);
                         if (d2 < bestD2 || (d2 == bestD2 && candidates[i] < best)) {
                             bestD2 = d2;
                             best = candidates[i];
@@ -256,7 +290,7 @@ void growWeakSites(const SiteGeometry& g, std::vector<int32_t>& label,
     visited.assign(size_t(n) * n, -1);
     std::vector<int32_t> queue;
     auto weighted = [&](int s, int x, int y) {
-        return std::sqrt(distanceToSite(g, s, float(x) + 0.5f, float(y) + 0.5f).d2) / g.weight[s];
+        return std::sqrt(distance2ToSite(g, s, float(x) + 0.5f, float(y) + 0.5f)) / g.weight[s];
     };
     for (const int s : order) {
         if (cancel) cancel->checkCancelled();
@@ -313,8 +347,8 @@ struct CrossingTable {
 
 // f = d_A / w_A − d_B / w_B: negative on A's side of their border.
 inline float borderFunction(const SiteGeometry& g, int a, int b, float px, float py) {
-    return std::sqrt(distanceToSite(g, a, px, py).d2) / g.weight[a] -
-           std::sqrt(distanceToSite(g, b, px, py).d2) / g.weight[b];
+    return std::sqrt(distance2ToSite(g, a, px, py)) / g.weight[a] -
+           std::sqrt(distance2ToSite(g, b, px, py)) / g.weight[b];
 }
 
 }  // namespace
