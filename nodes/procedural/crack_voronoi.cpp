@@ -328,21 +328,30 @@ constexpr float kPolylineRefineDistance = 3.0f;
 
 // The border inside one square of four texel centres (marching squares): the segment between
 // its two samples, or with three or four samples (a junction) the segments from each sample
-// to their mean. Coordinates relative to the square's top-left texel centre.
+// to their mean. Full segments (strength 1) are kept per square, relative to the square's
+// top-left texel centre, ready for the point–segment distance; weak ones in absolute texel
+// coordinates for weakCracks.
 struct BorderSegment {
-    float ax, ay, bx, by;
+    float ax, ay, ex, ey;  // start and start → end
+    float invLength2;      // 1 / |e|², 0 for a point
+    float depthFactor;
+};
+struct WeakSegment {
+    float ax, ay, bx, by;  // texel-centre coordinates
     float depthFactor, strength;
 };
 struct BorderPolyline {
-    std::vector<std::vector<BorderSegment>> rows;  // per square row
+    std::vector<std::vector<BorderSegment>> rows;  // full segments per square row
     std::vector<int32_t> first;                    // per square: index into its row's list
-    std::vector<uint8_t> count;                    // per square: 0..4
+    std::vector<uint8_t> count;                    // per square: 0..4 full segments
+    std::vector<std::vector<WeakSegment>> weakRows;
 };
 
 struct CrossingTable {
     std::vector<std::vector<Crossing>> rows;  // per texel row
     std::vector<int32_t> right, down;         // per texel: index into its row's list, or −1
     std::vector<float> rightOffset, downOffset;  // per texel: edge parameter in [0,1], or NaN
+    std::vector<float> rightFactor, downFactor;  // per texel: depth factor of a full crossing
 };
 
 // f = d_A / w_A − d_B / w_B: negative on A's side of their border.
@@ -399,6 +408,8 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label, flo
     table.down.resize(count);
     table.rightOffset.resize(count);
     table.downOffset.resize(count);
+    table.rightFactor.resize(count);
+    table.downFactor.resize(count);
     parallelForRows(
         n,
         [&](int y0, int y1) {
@@ -418,13 +429,19 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label, flo
                         table.right[texel] = int32_t(list.size());
                         list.push_back(makeCrossing(g, a, right, px, py, 1.0f, 0.0f, meanSpacing,
                                                     depthVariation));
-                        if (list.back().strength == 1.0f) table.rightOffset[texel] = list.back().rx;
+                        if (list.back().strength == 1.0f) {
+                            table.rightOffset[texel] = list.back().rx;
+                            table.rightFactor[texel] = list.back().depthFactor;
+                        }
                     }
                     if (down != a) {
                         table.down[texel] = int32_t(list.size());
                         list.push_back(makeCrossing(g, a, down, px, py, 0.0f, 1.0f, meanSpacing,
                                                     depthVariation));
-                        if (list.back().strength == 1.0f) table.downOffset[texel] = list.back().ry;
+                        if (list.back().strength == 1.0f) {
+                            table.downOffset[texel] = list.back().ry;
+                            table.downFactor[texel] = list.back().depthFactor;
+                        }
                     }
                 }
             }
@@ -435,7 +452,9 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label, flo
 void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& border,
                          const CancelToken* cancel) {
     border.rows.resize(n);
+    border.weakRows.resize(n);
     for (auto& row : border.rows) row.clear();
+    for (auto& row : border.weakRows) row.clear();
     border.first.resize(size_t(n) * n);  // every square is written below
     border.count.resize(size_t(n) * n);
     parallelForRows(
@@ -444,6 +463,7 @@ void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& bord
             for (int y = y0; y < y1; ++y) {
                 const int y2 = wrapNear(y + 1, n);
                 std::vector<BorderSegment>& list = border.rows[y];
+                std::vector<WeakSegment>& weakList = border.weakRows[y];
                 for (int x = 0; x < n; ++x) {
                     const int x2 = x + 1 < n ? x + 1 : 0;
                     const size_t tl = size_t(y) * n + x, tr = size_t(y) * n + x2;
@@ -463,22 +483,31 @@ void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& bord
                     add(table.rows[y], table.down[tr], 1.0f, 0.0f);    // right edge
                     add(table.rows[y2], table.right[bl], 0.0f, 1.0f);  // bottom edge
                     add(table.rows[y], table.down[tl], 0.0f, 0.0f);    // left edge
-                    border.count[tl] = 0;
-                    if (k < 2) continue;
                     border.first[tl] = int32_t(list.size());
+                    auto segment = [&](float ax, float ay, float bx, float by, float factor,
+                                       float strength) {
+                        if (strength != 1.0f) {
+                            const float cx = float(x) + 0.5f, cy = float(y) + 0.5f;
+                            weakList.push_back({cx + ax, cy + ay, cx + bx, cy + by, factor,
+                                                strength});
+                            return;
+                        }
+                        const float ex = bx - ax, ey = by - ay;
+                        const float length2 = ex * ex + ey * ey;
+                        list.push_back({ax, ay, ex, ey, length2 > 0.0f ? 1.0f / length2 : 0.0f,
+                                        factor});
+                    };
                     if (k == 2) {
-                        list.push_back({px[0], py[0], px[1], py[1], 0.5f * (pf[0] + pf[1]),
-                                        std::min(ps[0], ps[1])});
-                        border.count[tl] = 1;
-                        continue;
+                        segment(px[0], py[0], px[1], py[1], 0.5f * (pf[0] + pf[1]),
+                                std::min(ps[0], ps[1]));
+                    } else if (k > 2) {
+                        float jx = 0.0f, jy = 0.0f;
+                        for (int i = 0; i < k; ++i) jx += px[i], jy += py[i];
+                        jx /= float(k);
+                        jy /= float(k);
+                        for (int i = 0; i < k; ++i) segment(px[i], py[i], jx, jy, pf[i], ps[i]);
                     }
-                    float jx = 0.0f, jy = 0.0f;
-                    for (int i = 0; i < k; ++i) jx += px[i], jy += py[i];
-                    jx /= float(k);
-                    jy /= float(k);
-                    for (int i = 0; i < k; ++i)
-                        list.push_back({px[i], py[i], jx, jy, pf[i], ps[i]});
-                    border.count[tl] = uint8_t(k);
+                    border.count[tl] = uint8_t(list.size() - size_t(border.first[tl]));
                 }
             }
         },
@@ -513,48 +542,44 @@ void borderDistance(int n, const CrossingTable& table, std::vector<float>& dista
             for (int y = y0; y < y1; ++y) {
                 for (int x = 0; x < n; ++x) {
                     const size_t texel = size_t(y) * n + x;
-                    const bool useRight = d2Right[texel] <= d2Down[texel];
+                    const float right = d2Right[texel], down = d2Down[texel];
+                    const bool useRight = right <= down;
                     const int32_t s = useRight ? ownerRight[texel] : ownerDown[texel];
                     if (s < 0) {
                         distance[texel] = float(n);
                         depthFactor[texel] = 1.0f;
                         continue;
                     }
-                    const int sx = s % n, sy = s / n;
-                    const Crossing& nearest =
-                        table.rows[sy][useRight ? table.right[s] : table.down[s]];
-                    float best = std::min(d2Right[texel], d2Down[texel]);
-                    float bestFactor = nearest.depthFactor;
-                    if (best < kPolylineRefineDistance * kPolylineRefineDistance) {
+                    const float nearest = std::min(right, down);
+                    float best = nearest;
+                    float bestFactor = useRight ? table.rightFactor[s] : table.downFactor[s];
+                    if (nearest < kPolylineRefineDistance * kPolylineRefineDistance) {
                         best = kInf;
+                        const int sx = s % n, sy = s / n;
                         const int ox = wrapOffset(x, sx, n), oy = wrapOffset(y, sy, n);
                         for (int j = -1; j <= 1; ++j) {
                             const int qy = wrapNear(sy + j, n);
+                            const BorderSegment* row = border.rows[qy].data();
                             for (int i = -1; i <= 1; ++i) {
                                 const size_t q = size_t(qy) * n + wrapNear(sx + i, n);
-                                const int count = border.count[q];
-                                if (!count) continue;
-                                const BorderSegment* seg = border.rows[qy].data() + border.first[q];
+                                const BorderSegment* seg = row + border.first[q];
                                 // Texel centre relative to the square's origin.
                                 const float px = -float(ox + i), py = -float(oy + j);
-                                for (int k = 0; k < count; ++k) {
-                                    if (seg[k].strength != 1.0f) continue;  // weak: see below
-                                    const float ex = seg[k].bx - seg[k].ax, ey = seg[k].by - seg[k].ay;
+                                for (int k = 0, count = border.count[q]; k < count; ++k) {
                                     const float wx = px - seg[k].ax, wy = py - seg[k].ay;
-                                    const float len2 = ex * ex + ey * ey;
-                                    const float t =
-                                        len2 > 0.0f ? std::clamp((wx * ex + wy * ey) / len2, 0.0f, 1.0f)
-                                                    : 0.0f;
-                                    const float qx = wx - t * ex, qz = wy - t * ey;
+                                    const float t = std::min(
+                                        std::max((wx * seg[k].ex + wy * seg[k].ey) *
+                                                     seg[k].invLength2, 0.0f),
+                                        1.0f);
+                                    const float qx = wx - t * seg[k].ex, qz = wy - t * seg[k].ey;
                                     const float d2 = qx * qx + qz * qz;
-                                    if (d2 < best) {
-                                        best = d2;
-                                        bestFactor = seg[k].depthFactor;
-                                    }
+                                    const bool closer = d2 < best;
+                                    best = closer ? d2 : best;
+                                    bestFactor = closer ? seg[k].depthFactor : bestFactor;
                                 }
                             }
                         }
-                        best = std::min(best, std::min(d2Right[texel], d2Down[texel]));
+                        best = std::min(best, nearest);
                     }
                     distance[texel] = std::sqrt(best);
                     depthFactor[texel] = bestFactor;
@@ -596,20 +621,13 @@ void weakCracks(int n, const BorderPolyline& border, const ProfileShape& shape,
     };
     const float tail = std::pow(30.0f / 0.69314718f, 1.0f / shape.kappa);  // P < e^−30 beyond
     std::vector<Weak> segments;
-    for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x) {
-            const size_t q = size_t(y) * n + x;
-            for (int k = 0; k < border.count[q]; ++k) {
-                const BorderSegment& b = border.rows[y][border.first[q] + k];
-                if (b.strength == 1.0f) continue;
-                const float f = std::max(0.0f, b.depthFactor);
-                const float h = std::max(1e-3f, shape.halfWidth * std::sqrt(f));
-                segments.push_back({float(x) + 0.5f + b.ax, float(y) + 0.5f + b.ay,
-                                    float(x) + 0.5f + b.bx, float(y) + 0.5f + b.by, f, b.strength,
-                                    h, shape.bottom(f),
-                                    std::min(std::max(shape.domeRadius, h * tail), 0.5f * n),
-                                    h * tail});
-            }
+    for (const std::vector<WeakSegment>& row : border.weakRows)
+        for (const WeakSegment& b : row) {
+            const float f = std::max(0.0f, b.depthFactor);
+            const float h = std::max(1e-3f, shape.halfWidth * std::sqrt(f));
+            segments.push_back({b.ax, b.ay, b.bx, b.by, f, b.strength, h, shape.bottom(f),
+                                std::min(std::max(shape.domeRadius, h * tail), 0.5f * n),
+                                h * tail});
         }
     weak.assign(size_t(n) * n, WeakTexel{});
     if (segments.empty()) return;
