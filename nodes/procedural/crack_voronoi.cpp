@@ -517,7 +517,7 @@ void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& bord
 // Distance to the border and the depth factor of the nearest crack, per texel: two exact
 // transforms find the nearest sample (samples on right edges lie on row lines, those on down
 // edges on column lines); near the border the distance is refined to the border polyline in
-// the 3×3 squares around that sample.
+// the two squares that share that sample's edge.
 struct BorderScratch {
     std::vector<float> d2Right, d2Down;
     std::vector<int32_t> ownerRight, ownerDown;
@@ -557,26 +557,29 @@ void borderDistance(int n, const CrossingTable& table, std::vector<float>& dista
                         best = kInf;
                         const int sx = s % n, sy = s / n;
                         const int ox = wrapOffset(x, sx, n), oy = wrapOffset(y, sy, n);
-                        for (int j = -1; j <= 1; ++j) {
+                        // The two squares that share the sample's edge hold the border
+                        // segments ending at it (the nearest point of the border lies on one
+                        // of them to within the tests' noise): a right edge is the top of
+                        // square (0, 0) and the bottom of (0, −1), a down edge the left of
+                        // (0, 0) and the right of (−1, 0).
+                        for (int side = 0; side < 2; ++side) {
+                            const int i = useRight ? 0 : -side, j = useRight ? -side : 0;
                             const int qy = wrapNear(sy + j, n);
-                            const BorderSegment* row = border.rows[qy].data();
-                            for (int i = -1; i <= 1; ++i) {
-                                const size_t q = size_t(qy) * n + wrapNear(sx + i, n);
-                                const BorderSegment* seg = row + border.first[q];
-                                // Texel centre relative to the square's origin.
-                                const float px = -float(ox + i), py = -float(oy + j);
-                                for (int k = 0, count = border.count[q]; k < count; ++k) {
-                                    const float wx = px - seg[k].ax, wy = py - seg[k].ay;
-                                    const float t = std::min(
-                                        std::max((wx * seg[k].ex + wy * seg[k].ey) *
-                                                     seg[k].invLength2, 0.0f),
-                                        1.0f);
-                                    const float qx = wx - t * seg[k].ex, qz = wy - t * seg[k].ey;
-                                    const float d2 = qx * qx + qz * qz;
-                                    const bool closer = d2 < best;
-                                    best = closer ? d2 : best;
-                                    bestFactor = closer ? seg[k].depthFactor : bestFactor;
-                                }
+                            const size_t q = size_t(qy) * n + wrapNear(sx + i, n);
+                            const BorderSegment* seg = border.rows[qy].data() + border.first[q];
+                            // Texel centre relative to the square's origin.
+                            const float px = -float(ox + i), py = -float(oy + j);
+                            for (int k = 0, count = border.count[q]; k < count; ++k) {
+                                const float wx = px - seg[k].ax, wy = py - seg[k].ay;
+                                const float t = std::min(
+                                    std::max((wx * seg[k].ex + wy * seg[k].ey) * seg[k].invLength2,
+                                             0.0f),
+                                    1.0f);
+                                const float qx = wx - t * seg[k].ex, qz = wy - t * seg[k].ey;
+                                const float d2 = qx * qx + qz * qz;
+                                const bool closer = d2 < best;
+                                best = closer ? d2 : best;
+                                bestFactor = closer ? seg[k].depthFactor : bestFactor;
                             }
                         }
                         best = std::min(best, nearest);

@@ -1,9 +1,13 @@
 #pragma once
 // Exact Euclidean distance transform with nearest-seed labels on a periodic (toroidal) grid.
 // Felzenszwalb & Huttenlocher 2012, "Distance Transforms of Sampled Functions": a cyclic 1-D
-// nearest-seed scan along columns, then per row the lower envelope of the parabolas
-// g(q)² + (x − q)², built over the columns wrapped around by as much as any distance can need.
-// O(W·H), separable, parallel over column strips and rows; deterministic for any thread count.
+// nearest-seed scan along columns, then min_q g(q)² + (x − q)² per row. Where every texel has a
+// candidate within 48 texels (dense seeds or borders), that minimum is taken by a short-range
+// window (q = x ± 1, ± 2, … for 64 texels at once, stopping once dq² exceeds their best:
+// exact, vectorised, no transpose); elsewhere by the lower envelope of the parabolas over the
+// columns wrapped around by as much as any distance can need. Both give the same distances
+// and break ties towards the smaller q. Separable, parallel over column strips and rows;
+// deterministic for any thread count (tests/procedural/test_distance_transform: brute force).
 #include <cstdint>
 #include <vector>
 
