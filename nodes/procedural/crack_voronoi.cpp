@@ -10,6 +10,7 @@
 
 #include "distance_transform.h"
 #include "graph/error.h"
+#include "graph/lanes8.h"
 #include "graph/parallel.h"
 
 namespace mg {
@@ -171,10 +172,14 @@ void forEachSiteSample(const SiteGeometry& g, int s, Visit&& visit) {
 
 // Seeds for the first transform: every texel a site's segments pass through (sampled at
 // quarter texels) carries that site; where sites share a texel the nearer one keeps it.
-void rasteriseSites(const SiteGeometry& g, std::vector<int32_t>& seedSite) {
+// Returns the full sites that lost seed texels to nearer sites (polylines that cross or run
+// within a texel of each other), in index order: next to those stretches the seed labels can
+// be wrong by more than a texel, so these sites are added exactly afterwards (growLateSites).
+std::vector<int> rasteriseSites(const SiteGeometry& g, std::vector<int32_t>& seedSite) {
     const int n = g.size;
     seedSite.assign(size_t(n) * n, -1);
     const int sites = int(g.firstSegment.size()) - 1;
+    std::vector<uint8_t> robbed(size_t(sites), 0);
     auto centreDistance2 = [&](int s, int tx, int ty) {
         return distance2ToSite(g, s, float(tx) + 0.5f, float(ty) + 0.5f);
     };
@@ -190,119 +195,196 @@ void rasteriseSites(const SiteGeometry& g, std::vector<int32_t>& seedSite) {
             if (owner >= 0) {
                 const float mine = centreDistance2(s, tx, ty);
                 const float theirs = centreDistance2(owner, tx, ty);
-                if (mine > theirs || (mine == theirs && owner < s)) return;
+                if (mine > theirs || (mine == theirs && owner < s)) {
+                    robbed[size_t(s)] = 1;
+                    return;
+                }
+                robbed[size_t(owner)] = 1;
             }
             owner = s;
         });
     }
+    std::vector<int> result;
+    for (int s = 0; s < sites; ++s)
+        if (robbed[size_t(s)]) result.push_back(s);
+    return result;
 }
 
 // Nearest site per texel centre. The transform over rasterised seeds is within about one
-// texel of the truth, so texels with another label in their 3×3 neighbourhood are decided
-// exactly among those labels (tests compare with brute force up to 160²).
-constexpr int kLabelRadius = 1;
+// texel of the truth, so a texel's site is among the seed labels of its 3×3 neighbourhood.
+// Per 8×8 block the texels are decided exactly among all labels of the block and its
+// one-texel ring (a superset: still exact), a row of eight texels at a time; a block whose
+// ring carries one label keeps it (tests compare with brute force up to 160²). Ties go to the
+// smaller site index.
+constexpr int kBlock = 8;
+constexpr int kLabelRing = 3;  // texels around a block whose seed labels are candidates
+
+// Per texel of the decided blocks: squared distance to its site and the second-nearest
+// candidate (findCrossings reuses them for the border function at texel centres).
+struct NearestTwo {
+    std::vector<uint8_t> decided;  // per block: the fields below are set
+    std::vector<float> d2, secondD2;
+    std::vector<int32_t> second;
+};
+
+// The block's texels (x0.., y0..; w×h of them) against candidates in ascending order.
+__attribute__((target_clones("avx2", "default"))) void decideBlock(
+    const SiteGeometry& g, int x0, int y0, int w, int h, const int* candidates, int count,
+    int32_t* exact, NearestTwo& two) {
+    const int n = g.size;
+    const float size = float(n), half = 0.5f * size;
+    const float blockX = float(x0) + 0.5f * float(kBlock), blockY = float(y0) + 0.5f * float(kBlock);
+    Floats8 laneX;
+    for (int i = 0; i < 8; ++i) laneX[i] = float(x0 + i) + 0.5f;
+    Floats8 best[kBlock], second[kBlock];
+    Ints8 site[kBlock], secondSite[kBlock];
+    for (int r = 0; r < kBlock; ++r) {
+        best[r] = second[r] = Floats8{} + kInf;
+        site[r] = secondSite[r] = Ints8{} - 1;
+    }
+    for (int c = 0; c < count; ++c) {
+        const int s = candidates[c];
+        // One periodic image of the site serves the whole block when the block lies within half
+        // a tile of it (always, but for a handful of sites per tile); else texel by texel.
+        const float cx = wrapDelta(g.boxX[s] - blockX, size, g.invSize);
+        const float cy = wrapDelta(g.boxY[s] - blockY, size, g.invSize);
+        const float margin = 0.5f * float(kBlock) + 1.0f;
+        const bool oneImage = std::abs(cx) + g.reachX[s] + margin < half &&
+                              std::abs(cy) + g.reachY[s] + margin < half;
+        const float originX = blockX + cx, originY = blockY + cy;  // the box centre's image
+        for (int r = 0; r < h; ++r) {
+            const float py = float(y0 + r) + 0.5f;
+            Floats8 d2 = Floats8{} + kInf;
+            if (oneImage) {
+                const Floats8 vx0 = originX - laneX;
+                const float vy0 = originY - py;
+                for (int k = g.firstSegment[s], e = g.firstSegment[s + 1]; k < e; ++k) {
+                    const Segment& seg = g.segments[k];
+                    const Floats8 vx = vx0 + seg.lx;
+                    const float vy = vy0 + seg.ly;
+                    Floats8 t = -(vx * seg.hx + vy * seg.hy) * seg.invHalfLen2;
+                    t = t < -1.0f ? -1.0f : t;
+                    t = t > 1.0f ? 1.0f : t;
+                    const Floats8 ex = vx + t * seg.hx, ey = vy + t * seg.hy;
+                    const Floats8 e2 = ex * ex + ey * ey;
+                    d2 = e2 < d2 ? e2 : d2;
+                }
+            } else {
+                for (int i = 0; i < w; ++i) d2[i] = distance2ToSite(g, s, laneX[i], py);
+            }
+            const Ints8 closer = d2 < best[r], closerThanSecond = d2 < second[r];
+            second[r] = closer ? best[r] : (closerThanSecond ? d2 : second[r]);
+            secondSite[r] = closer ? site[r] : (closerThanSecond ? Ints8{} + s : secondSite[r]);
+            best[r] = closer ? d2 : best[r];
+            site[r] = closer ? Ints8{} + s : site[r];
+        }
+    }
+    for (int r = 0; r < h; ++r) {
+        const size_t at = size_t(y0 + r) * n + x0;
+        for (int i = 0; i < w; ++i) {
+            exact[at + i] = site[r][i];
+            two.d2[at + i] = best[r][i];
+            two.second[at + i] = secondSite[r][i];
+            two.secondD2[at + i] = second[r][i];
+        }
+    }
+}
 
 void refineLabels(const SiteGeometry& g, const std::vector<int32_t>& approx,
-                  std::vector<int32_t>& exact, std::vector<uint8_t>& rowUniform,
-                  const CancelToken* cancel) {
+                  std::vector<int32_t>& exact, NearestTwo& two, const CancelToken* cancel) {
     const int n = g.size;
     exact.resize(approx.size());
-    // rowUniform: the texels of the row within kLabelRadius carry one label.
-    rowUniform.resize(approx.size());
-    parallelForRows(
-        n,
-        [&](int y0, int y1) {
-            for (int y = y0; y < y1; ++y) {
-                const int32_t* row = approx.data() + size_t(y) * n;
-                uint8_t* out = rowUniform.data() + size_t(y) * n;
-                for (int x = 0; x < n; ++x) {
-                    bool same = true;
-                    for (int d = -kLabelRadius; d <= kLabelRadius && same; ++d)
-                        same = row[wrapNear(x + d, n)] == row[x];
-                    out[x] = same;
-                }
-            }
-        },
-        cancel);
-    parallelForRows(
-        n,
-        [&](int y0, int y1) {
-            int candidates[(2 * kLabelRadius + 1) * (2 * kLabelRadius + 1)];
-            for (int y = y0; y < y1; ++y) {
-                const int32_t* row = approx.data() + size_t(y) * n;
-                int32_t* out = exact.data() + size_t(y) * n;
-                const int32_t* rows[2 * kLabelRadius + 1];
-                const uint8_t* uniformRows[2 * kLabelRadius + 1];
-                for (int d = -kLabelRadius; d <= kLabelRadius; ++d) {
-                    const size_t r = size_t(wrapNear(y + d, n)) * n;
-                    rows[d + kLabelRadius] = approx.data() + r;
-                    uniformRows[d + kLabelRadius] = rowUniform.data() + r;
-                }
-                for (int x = 0; x < n; ++x) {
-                    const int32_t label = row[x];
-                    bool uniform = true;
-                    for (int d = 0; d <= 2 * kLabelRadius && uniform; ++d)
-                        uniform = uniformRows[d][x] && rows[d][x] == label;
-                    if (uniform) {
-                        out[x] = label;
+    const int blocks = (n + kBlock - 1) / kBlock;
+    two.decided.resize(size_t(blocks) * blocks);
+    two.d2.resize(approx.size());  // written in the decided blocks only
+    two.secondD2.resize(approx.size());
+    two.second.resize(approx.size());
+    parallelFor(
+        0, blocks, 1,
+        [&](int64_t b0, int64_t b1) {
+            int candidates[(kBlock + 2 * kLabelRing) * (kBlock + 2 * kLabelRing)];
+            for (int64_t by = b0; by < b1; ++by) {
+                const int y0 = int(by) * kBlock, h = std::min(kBlock, n - y0);
+                for (int x0 = 0; x0 < n; x0 += kBlock) {
+                    const int w = std::min(kBlock, n - x0);
+                    int count = 0;
+                    int32_t last = -1;
+                    for (int dy = -kLabelRing; dy < h + kLabelRing; ++dy) {
+                        const int32_t* row = approx.data() + size_t(wrapNear(y0 + dy, n)) * n;
+                        for (int dx = -kLabelRing; dx < w + kLabelRing; ++dx) {
+                            const int32_t label = row[wrapNear(x0 + dx, n)];
+                            if (label == last) continue;  // runs of one label are the rule
+                            last = label;
+                            bool seen = false;
+                            for (int i = 0; i < count && !seen; ++i) seen = candidates[i] == label;
+                            if (!seen) candidates[count++] = label;
+                        }
+                    }
+                    two.decided[size_t(by) * blocks + size_t(x0 / kBlock)] = count > 1;
+                    if (count == 1) {
+                        for (int r = 0; r < h; ++r)
+                            std::fill_n(exact.data() + size_t(y0 + r) * n + x0, w, candidates[0]);
                         continue;
                     }
-                    int count = 0;
-                    for (int dy = 0; dy <= 2 * kLabelRadius; ++dy)
-                        for (int dx = -kLabelRadius; dx <= kLabelRadius; ++dx) {
-                            const int32_t c = rows[dy][wrapNear(x + dx, n)];
-                            bool seen = false;
-                            for (int i = 0; i < count && !seen; ++i) seen = candidates[i] == c;
-                            if (!seen) candidates[count++] = c;
-                        }
-                    const float px = float(x) + 0.5f, py = float(y) + 0.5f;
-                    int best = label;
-                    float bestD2 = kInf;
-                    for (int i = 0; i < count; ++i) {
-                        const float d2 = distance2ToSite(g, candidates[i], px, py);
-                        if (d2 < bestD2 || (d2 == bestD2 && candidates[i] < best)) {
-                            bestD2 = d2;
-                            best = candidates[i];
-                        }
-                    }
-                    out[x] = best;
+                    std::sort(candidates, candidates + count);
+                    decideBlock(g, x0, y0, w, h, candidates, count, exact.data(), two);
                 }
             }
         },
         cancel);
 }
 
-// Weak sites join the exact diagram of the full ones one at a time, heaviest first. The region
-// a site s wins against sites at least as heavy is star-shaped along the segments to its
-// nearest points, and g = d_s / w_s − (current best d / w) is 2 / w_s-Lipschitz, so an
-// 8-connected flood from the texels s passes through, continued wherever g < √2 / w_s, reaches
-// every texel centre s wins: the labels are those of the weighted diagram, exactly.
-void growWeakSites(const SiteGeometry& g, std::vector<int32_t>& label,
-                   std::vector<int32_t>& visited, const CancelToken* cancel) {
-    if (!g.weakCount) return;
+struct LateScratch {  // kept between calls
+    std::vector<int32_t> visited, queue;
+    int32_t mark = 0;
+};
+
+// Sites that join the diagram afterwards, one at a time, heaviest first: full sites that lost
+// seed texels (in index order), then the weak ones. The region a site s wins against sites at
+// least as heavy is star-shaped along the segments to its nearest points, and
+// g = d_s / w_s − (current best d / w) is 2 / w_s-Lipschitz, so an 8-connected flood from the
+// texels s passes through, continued wherever g < √2 / w_s, reaches every texel centre s wins
+// (a current label that is still too far only lowers g): the labels are those of the weighted
+// diagram, exactly. Blocks where a label changes lose their refineLabels distances.
+void growLateSites(const SiteGeometry& g, const std::vector<int>& robbed,
+                   std::vector<int32_t>& label, LateScratch& scratch, NearestTwo& two,
+                   const CancelToken* cancel) {
     const int n = g.size;
     const int sites = int(g.firstSegment.size()) - 1;
-    std::vector<int> order;
+    const int blocks = (n + kBlock - 1) / kBlock;
+    std::vector<int> order = robbed, weak;
     for (int s = 0; s < sites; ++s)
-        if (!g.full(s)) order.push_back(s);
-    std::stable_sort(order.begin(), order.end(),
+        if (!g.full(s)) weak.push_back(s);
+    std::stable_sort(weak.begin(), weak.end(),
                      [&](int a, int b) { return g.weight[a] > g.weight[b]; });
-    visited.assign(size_t(n) * n, -1);
-    std::vector<int32_t> queue;
+    order.insert(order.end(), weak.begin(), weak.end());
+    if (order.empty()) return;
+    // visited[texel] == mark: seen by the current site's flood. Marks grow across sites and
+    // calls, so the buffer is cleared only when it is new or the marks run out.
+    std::vector<int32_t>& visited = scratch.visited;
+    if (visited.size() != size_t(n) * n || scratch.mark > (1 << 30)) {
+        visited.assign(size_t(n) * n, -1);
+        scratch.mark = 0;
+    }
+    std::vector<int32_t>& queue = scratch.queue;
     auto weighted = [&](int s, int x, int y) {
         return std::sqrt(distance2ToSite(g, s, float(x) + 0.5f, float(y) + 0.5f)) / g.weight[s];
     };
     for (const int s : order) {
         if (cancel) cancel->checkCancelled();
         const float slack = 1.4143f / g.weight[s];
+        const int32_t mark = ++scratch.mark;
         queue.clear();
         auto visit = [&](int x, int y) {
             const size_t texel = size_t(y) * n + x;
-            if (visited[texel] == s) return;
-            visited[texel] = s;
+            if (visited[texel] == mark) return;
+            visited[texel] = mark;
             const int owner = label[texel];
             const float mine = weighted(s, x, y), theirs = weighted(owner, x, y);
-            if (mine < theirs || (mine == theirs && s < owner)) label[texel] = s;
+            if (mine < theirs || (mine == theirs && s < owner)) {
+                label[texel] = s;
+                two.decided[size_t(y / kBlock) * blocks + size_t(x / kBlock)] = 0;
+            }
             if (mine - theirs < slack) queue.push_back(int32_t(texel));
         };
         forEachSiteSample(g, s, visit);
@@ -371,12 +453,13 @@ float crackDepthFactor(float centreDistance, float meanSpacing, float depthVaria
 
 namespace {
 
+// f0, f1: the border function at p and p + e.
 Crossing makeCrossing(const SiteGeometry& g, int a, int b, float px, float py, float ex, float ey,
-                      float meanSpacing, float depthVariation) {
+                      float f0, float f1, float meanSpacing, float depthVariation) {
     // Regula falsi on f = d_A − d_B along the edge p → p + e (f(p) ≤ 0 ≤ f(p + e)).
     float lo = 0.0f, hi = 1.0f;
-    float flo = std::min(0.0f, borderFunction(g, a, b, px, py));
-    float fhi = std::max(0.0f, borderFunction(g, a, b, px + ex, py + ey));
+    float flo = std::min(0.0f, f0);
+    float fhi = std::max(0.0f, f1);
     float t = 0.5f;
     for (int iteration = 0; iteration < 2; ++iteration) {
         t = (fhi - flo) > 1e-12f ? lo + (hi - lo) * (-flo) / (fhi - flo) : 0.5f * (lo + hi);
@@ -397,9 +480,22 @@ Crossing makeCrossing(const SiteGeometry& g, int a, int b, float px, float py, f
     return c;
 }
 
-void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label, float meanSpacing,
-                   float depthVariation, CrossingTable& table, const CancelToken* cancel) {
+void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label,
+                   const NearestTwo& two, float meanSpacing, float depthVariation,
+                   CrossingTable& table, const CancelToken* cancel) {
     const int n = g.size;
+    const int blocks = (n + kBlock - 1) / kBlock;
+    // d_s / w_s at texel (x, y): from refineLabels where it decided the texel's block (and
+    // no late site changed a label there) and s is its nearest or second-nearest site, else
+    // evaluated.
+    auto weightedDistance = [&](int s, int x, int y) {
+        const size_t texel = size_t(y) * n + x;
+        if (two.decided[size_t(y / kBlock) * blocks + size_t(x / kBlock)]) {
+            if (label[texel] == s) return std::sqrt(two.d2[texel]) / g.weight[s];
+            if (two.second[texel] == s) return std::sqrt(two.secondD2[texel]) / g.weight[s];
+        }
+        return std::sqrt(distance2ToSite(g, s, float(x) + 0.5f, float(y) + 0.5f)) / g.weight[s];
+    };
     const size_t count = size_t(n) * n;
     const float none = std::numeric_limits<float>::quiet_NaN();
     table.rows.resize(n);
@@ -425,19 +521,26 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label, flo
                     table.rightOffset[texel] = table.downOffset[texel] = none;
                     if (right == a && down == a) continue;
                     const float px = float(x) + 0.5f, py = float(y) + 0.5f;
+                    const float own = weightedDistance(a, x, y);
                     if (right != a) {
+                        const int x1 = x + 1 < n ? x + 1 : 0;
+                        const float f0 = own - weightedDistance(right, x, y);
+                        const float f1 = weightedDistance(a, x1, y) - weightedDistance(right, x1, y);
                         table.right[texel] = int32_t(list.size());
-                        list.push_back(makeCrossing(g, a, right, px, py, 1.0f, 0.0f, meanSpacing,
-                                                    depthVariation));
+                        list.push_back(makeCrossing(g, a, right, px, py, 1.0f, 0.0f, f0, f1,
+                                                    meanSpacing, depthVariation));
                         if (list.back().strength == 1.0f) {
                             table.rightOffset[texel] = list.back().rx;
                             table.rightFactor[texel] = list.back().depthFactor;
                         }
                     }
                     if (down != a) {
+                        const int y1 = wrapNear(y + 1, n);
+                        const float f0 = own - weightedDistance(down, x, y);
+                        const float f1 = weightedDistance(a, x, y1) - weightedDistance(down, x, y1);
                         table.down[texel] = int32_t(list.size());
-                        list.push_back(makeCrossing(g, a, down, px, py, 0.0f, 1.0f, meanSpacing,
-                                                    depthVariation));
+                        list.push_back(makeCrossing(g, a, down, px, py, 0.0f, 1.0f, f0, f1,
+                                                    meanSpacing, depthVariation));
                         if (list.back().strength == 1.0f) {
                             table.downOffset[texel] = list.back().ry;
                             table.downFactor[texel] = list.back().depthFactor;
@@ -746,11 +849,12 @@ void boxBlurWrapped(int n, int r, std::vector<float>& data, std::vector<float>& 
 // and dragging a slider evaluates the same size again and again.
 struct CrackScratch {
     std::vector<int32_t> seedSite, nearestSeed, label, transformRows;
-    std::vector<uint8_t> isSeed, rowUniform;
+    std::vector<uint8_t> isSeed;
+    NearestTwo nearestTwo;
     CrossingTable crossings;
     BorderScratch border;
     std::vector<float> distance, factor, blurTmp;
-    std::vector<int32_t> visited;
+    LateScratch late;
     std::vector<WeakTexel> weak;
 };
 
@@ -814,11 +918,11 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
         std::unique_ptr<CrackScratch>& s;
         ~Release() { scratchPool().release(std::move(s)); }
     } release{scratch};
-    auto& [seedSite, nearestSeed, label, transformRows, isSeed, rowUniform, crossings, border,
-           distance, factor, blurTmp, visited, weak] = *scratch;
+    auto& [seedSite, nearestSeed, label, transformRows, isSeed, nearestTwo, crossings, border,
+           distance, factor, blurTmp, late, weak] = *scratch;
 
     // 1. Nearest site per texel: rasterised seeds → labelled distance transform → exact.
-    rasteriseSites(g, seedSite);
+    const std::vector<int> robbed = rasteriseSites(g, seedSite);
     isSeed.resize(seedSite.size());
     for (size_t i = 0; i < seedSite.size(); ++i) isSeed[i] = seedSite[i] >= 0;
     periodicNearestSeed(n, n, isSeed.data(), nearestSeed, cancel, &transformRows);
@@ -829,11 +933,11 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
                 nearestSeed[i] = seedSite[nearestSeed[i]];
         },
         cancel);
-    refineLabels(g, nearestSeed, label, rowUniform, cancel);
-    growWeakSites(g, label, visited, cancel);
+    refineLabels(g, nearestSeed, label, nearestTwo, cancel);
+    growLateSites(g, robbed, label, late, nearestTwo, cancel);
 
     // 2. Border samples on label-changing texel edges, then distance to them.
-    findCrossings(g, label, meanSpacing, params.depthVariation, crossings, cancel);
+    findCrossings(g, label, nearestTwo, meanSpacing, params.depthVariation, crossings, cancel);
     borderDistance(n, crossings, distance, factor, border, cancel);
     boxBlurWrapped(n, std::max(1, int(std::lround(halfWidth))), factor, blurTmp, cancel);
 

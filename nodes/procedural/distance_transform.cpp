@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 #include "graph/image.h"
+#include "graph/lanes8.h"
 #include "graph/parallel.h"
 
 namespace mg {
@@ -111,35 +111,30 @@ bool windowApplies(float maxDistance, int n) {
     return maxDistance <= float(kWindowReach) && 2 * (int(std::ceil(maxDistance)) + 1) < n;
 }
 
-// Eight lanes (GCC vector extensions: one AVX register, or two SSE ones in the default clone),
-// moved with memcpy (unaligned, and no vector-typed function arguments).
-using Floats8 = float __attribute__((vector_size(32)));
-using Ints8 = int32_t __attribute__((vector_size(32)));
-
 // best/who of a run against the candidates f[i] + dd (`orEqual`: ties go to the candidate).
 template <bool orEqual>
 inline void relaxRun(float* best, int32_t* who, const float* f, const int32_t* owner, float dd) {
     for (int i = 0; i < kRun; i += 8) {
         Floats8 c, b;
         Ints8 o, w;
-        std::memcpy(&c, f + i, sizeof c);
-        std::memcpy(&b, best + i, sizeof b);
-        std::memcpy(&o, owner + i, sizeof o);
-        std::memcpy(&w, who + i, sizeof w);
+        loadLanes(c, f + i);
+        loadLanes(b, best + i);
+        loadLanes(o, owner + i);
+        loadLanes(w, who + i);
         c += dd;
         const Ints8 better = orEqual ? (c <= b) : (c < b);
         b = better ? c : b;
         w = better ? o : w;
-        std::memcpy(best + i, &b, sizeof b);
-        std::memcpy(who + i, &w, sizeof w);
+        storeLanes(best + i, b);
+        storeLanes(who + i, w);
     }
 }
 
 inline float runMaximum(const float* best) {
     Floats8 m, b;
-    std::memcpy(&m, best, sizeof m);
+    loadLanes(m, best);
     for (int i = 8; i < kRun; i += 8) {
-        std::memcpy(&b, best + i, sizeof b);
+        loadLanes(b, best + i);
         m = m > b ? m : b;
     }
     float r = m[0];

@@ -12,6 +12,7 @@
 #include "graph/parallel.h"
 #include "nodes/io/image_file.h"
 #include "nodes/procedural/crack_voronoi.h"
+#include "nodes/procedural/sites.h"
 #include "nodes/register_all.h"
 
 using namespace mg;
@@ -256,6 +257,48 @@ private slots:
         qInfo("crack distance vs brute force: max error %.3f texel, mean %.4f", maxError,
               sumError / (size * size));
         QVERIFY2(maxError <= 0.5, qPrintable(QString("max error %1").arg(maxError)));
+    }
+
+    // Long, nearly parallel and crossing polylines (the leather-elongated preset's sites at
+    // low resolution): seed labels can be off by more than a texel there, which a 3×3
+    // refinement missed (240 wrong texels in the first row before the block refinement and
+    // the exact insertion of sites that lost seed texels).
+    void elongatedSitesMatchBruteForce_data() {
+        QTest::addColumn<int>("size");
+        QTest::addColumn<int>("count");
+        QTest::addColumn<float>("spread");
+        QTest::addColumn<uint>("seed");
+        QTest::newRow("elongated preset, 192²") << 192 << 600 << 12.0f << 21u;
+        QTest::newRow("crossing, 128²") << 128 << 300 << 60.0f << 5u;
+    }
+    void elongatedSitesMatchBruteForce() {
+        QFETCH(int, size);
+        QFETCH(int, count);
+        QFETCH(float, spread);
+        QFETCH(uint, seed);
+        PolylineSiteParams p;
+        p.count = count;
+        p.length = 0.07f;
+        p.orientationDeg = 0.0f;
+        p.orientationSpreadDeg = spread;
+        p.regularity = 0.85f;
+        p.vertices = 6;
+        const SiteSet sites = generatePolylineSites(p, nullptr, seed);
+        const CrackMaps maps = computeVoronoiCracks(sites, paramsFor(size, false));
+        int idMismatch = 0, ties = 0;
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) {
+                const Nearest r = bruteNearest(sites, x + 0.5, y + 0.5, size, false);
+                if (r.d2 - r.d1 < 1e-3) {
+                    ++ties;
+                    continue;
+                }
+                if (maps.cellId.at(x, y) != float(sites.sites()[r.index].id) && ++idMismatch < 5)
+                    qInfo("mismatch at %d %d: want site %d (d1 %.4f, d2 %.4f)", x, y, r.index,
+                          r.d1, r.d2);
+            }
+        QCOMPARE(idMismatch, 0);
+        QVERIFY(ties < size * size / 100);
     }
 
     // Cell ids at a larger scale (160², 144 polyline and point sites): identical except at ties.
