@@ -380,10 +380,14 @@ void growLateSites(const SiteGeometry& g, const std::vector<int>& robbed,
             if (visited[texel] == mark) return;
             visited[texel] = mark;
             const int owner = label[texel];
-            const float mine = weighted(s, x, y), theirs = weighted(owner, x, y);
+            // The owner's distance is refineLabels' while no label of the block has changed.
+            const size_t block = size_t(y / kBlock) * blocks + size_t(x / kBlock);
+            const float mine = weighted(s, x, y);
+            const float theirs = two.decided[block] ? std::sqrt(two.d2[texel]) / g.weight[owner]
+                                                    : weighted(owner, x, y);
             if (mine < theirs || (mine == theirs && s < owner)) {
                 label[texel] = s;
-                two.decided[size_t(y / kBlock) * blocks + size_t(x / kBlock)] = 0;
+                two.decided[block] = 0;
             }
             if (mine - theirs < slack) queue.push_back(int32_t(texel));
         };
@@ -924,7 +928,12 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
     // 1. Nearest site per texel: rasterised seeds → labelled distance transform → exact.
     const std::vector<int> robbed = rasteriseSites(g, seedSite);
     isSeed.resize(seedSite.size());
-    for (size_t i = 0; i < seedSite.size(); ++i) isSeed[i] = seedSite[i] >= 0;
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            for (size_t i = size_t(y0) * n; i < size_t(y1) * n; ++i) isSeed[i] = seedSite[i] >= 0;
+        },
+        cancel);
     periodicNearestSeed(n, n, isSeed.data(), nearestSeed, cancel, &transformRows);
     parallelForRows(
         n,

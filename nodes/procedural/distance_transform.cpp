@@ -215,23 +215,6 @@ __attribute__((target_clones("avx2", "default"))) void windowAcrossRowsChunk(
         }
 }
 
-// Largest value of a width×height grid (+∞ if any is), in parallel.
-float gridMaximum(int width, int height, const float* values, const CancelToken* cancel) {
-    std::vector<float> rowMax(size_t(height), 0.0f);
-    parallelForRows(
-        height,
-        [&](int y0, int y1) {
-            for (int y = y0; y < y1; ++y) {
-                const float* row = values + size_t(y) * width;
-                float m = 0.0f;
-                for (int x = 0; x < width; ++x) m = row[x] > m ? row[x] : m;
-                rowMax[size_t(y)] = m;
-            }
-        },
-        cancel);
-    return *std::max_element(rowMax.begin(), rowMax.end());
-}
-
 }  // namespace
 
 void periodicNearestSeed(int width, int height, const uint8_t* seed,
@@ -401,17 +384,21 @@ void nearestPointOnLine(int n, const float* offset, float* distance, int32_t* ow
 }
 
 // nearestPointOnLine for every column at once, row by row in strips of columns (no transpose,
-// branch-free lanes); owners are texel indices. Same arithmetic as nearestPointOnLine, so the
-// same bits.
-void nearestPointAlongColumns(int width, int height, const float* offset, float* distance,
-                              int32_t* owner, const CancelToken* cancel) {
+// branch-free lanes), writing squared distances; owners are texel indices. Same arithmetic as
+// nearestPointOnLine, so the same bits. Returns the largest distance (∞ for an empty column).
+float nearestPointAlongColumns(int width, int height, const float* offset, float* distance2,
+                               int32_t* owner, const CancelToken* cancel) {
+    float* distance = distance2;  // distances first, squared in the last sweep
     constexpr float kInf = std::numeric_limits<float>::infinity();
     const int strips = (width + kStripWidth - 1) / kStripWidth;
+    std::vector<float> stripMax(size_t(strips), 0.0f);
     parallelFor(
         0, strips, 1,
         [&](int64_t s0, int64_t s1) {
             for (int64_t s = s0; s < s1; ++s) {
                 const int x0 = int(s) * kStripWidth, n = std::min(kStripWidth, width - x0);
+                float largest[kStripWidth];
+                std::fill(largest, largest + n, 0.0f);
                 int32_t first[kStripWidth], last[kStripWidth];
                 float pos[kStripWidth];
                 int32_t who[kStripWidth];
@@ -470,32 +457,36 @@ void nearestPointAlongColumns(int width, int height, const float* offset, float*
                         who[i] = has ? index + i : who[i];
                         const float d = pos[i] - centre;
                         const bool nearer = d < out[i];
-                        out[i] = nearer ? d : out[i];
+                        const float best = nearer ? d : out[i];
+                        largest[i] = best > largest[i] ? best : largest[i];
+                        out[i] = best * best;
                         outOwner[i] = nearer ? who[i] : outOwner[i];
                     }
                 }
+                stripMax[size_t(s)] = *std::max_element(largest, largest + n);
             }
         },
         cancel);
+    return *std::max_element(stripMax.begin(), stripMax.end());
 }
 
-// Along one cyclic line of n texels: D(j) = min_q g(q)² + (j − q)² over integer q (g = ∞: no
-// candidate), by the lower envelope of parabolas; the owner of the minimising q is passed on.
-void parabolaEnvelope(int n, const float* g, const int32_t* gOwner, float* d2, int32_t* owner,
-                      std::vector<int>& v, std::vector<float>& z, float* f, std::vector<int>& arg) {
+// Along one cyclic line of n texels: D(j) = min_q f(q) + (j − q)² over integer q, f = g²
+// (∞: no candidate), by the lower envelope of parabolas; the owner of the minimising q is
+// passed on.
+void parabolaEnvelope(int n, const float* f, const int32_t* gOwner, float* d2, int32_t* owner,
+                      std::vector<int>& v, std::vector<float>& z, std::vector<int>& arg) {
     constexpr float kInf = std::numeric_limits<float>::infinity();
-    float maxG = 0.0f;
+    float maxF = 0.0f;
     bool anyEmpty = false, any = false;
     for (int q = 0; q < n; ++q) {
-        if (g[q] == kInf) {
+        if (f[q] == kInf) {
             anyEmpty = true;
-            f[q] = kInf;
             continue;
         }
-        f[q] = g[q] * g[q];
-        maxG = std::max(maxG, g[q]);
+        maxF = std::max(maxF, f[q]);
         any = true;
     }
+    const float maxG = std::sqrt(maxF);
     if (!any) {
         std::fill(d2, d2 + n, kInf);
         std::fill(owner, owner + n, -1);
@@ -531,48 +522,50 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
     std::vector<int32_t>& alongOwner = buffers.alongOwner;
     along.resize(count);
     alongOwner.resize(count);
-    // Pass 1: along the lines the points lie on; owners become texel indices.
+    // Pass 1: along the lines the points lie on, squared; owners become texel indices.
+    float maxAlong = 0.0f;  // the largest distance along a line (∞ for a line without points)
     if (alongColumns) {
-        nearestPointAlongColumns(width, height, offset, along.data(), alongOwner.data(), cancel);
+        maxAlong = nearestPointAlongColumns(width, height, offset, along.data(), alongOwner.data(),
+                                            cancel);
     } else {
+        std::vector<float> rowMax(size_t(height), 0.0f);
         parallelForRows(
             height,
             [&](int y0, int y1) {
                 for (int y = y0; y < y1; ++y) {
                     const size_t r = size_t(y) * width;
-                    nearestPointOnLine(width, offset + r, along.data() + r, alongOwner.data() + r);
-                    for (int i = 0; i < width; ++i)
-                        if (alongOwner[r + i] >= 0) alongOwner[r + i] += int32_t(r);
+                    float* g = along.data() + r;
+                    int32_t* o = alongOwner.data() + r;
+                    nearestPointOnLine(width, offset + r, g, o);
+                    float largest = 0.0f;
+                    for (int i = 0; i < width; ++i) {
+                        o[i] += o[i] >= 0 ? int32_t(r) : 0;
+                        largest = g[i] > largest ? g[i] : largest;
+                        g[i] *= g[i];
+                    }
+                    rowMax[size_t(y)] = largest;
                 }
             },
             cancel);
+        maxAlong = *std::max_element(rowMax.begin(), rowMax.end());
     }
     // Pass 2: across them, exact with integer line positions: windowed where every texel has a
     // point nearby along its line, else the parabola envelope.
     const int across = alongColumns ? width : height;
-    const float maxAlong = gridMaximum(width, height, along.data(), cancel);
     if (!windowApplies(maxAlong, across)) {
         forEachLine(
             width, height, !alongColumns, along.data(), alongOwner.data(), dist2.data(),
             owner.data(),
             [&](int, const float* in, const int32_t* inOwner, float* out, int32_t* outOwner) {
                 thread_local std::vector<int> v, arg;
-                thread_local std::vector<float> z, f;
-                f.resize(across);
-                parabolaEnvelope(across, in, inOwner, out, outOwner, v, z, f.data(), arg);
+                thread_local std::vector<float> z;
+                parabolaEnvelope(across, in, inOwner, out, outOwner, v, z, arg);
             },
             cancel);
         return;
     }
     const int reach = int(std::ceil(maxAlong)) + 1;
-    if (!alongColumns) {  // points on rows: the window runs across the rows, in place
-        parallelForRows(
-            height,
-            [&](int y0, int y1) {
-                for (size_t i = size_t(y0) * width; i < size_t(y1) * width; ++i)
-                    along[i] *= along[i];
-            },
-            cancel);
+    if (!alongColumns) {  // points on rows: the window runs across the rows
         parallelForRows(
             height,
             [&](int y0, int y1) {
@@ -593,10 +586,10 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
                 const size_t r = size_t(y) * width;
                 for (int i = -reach; i < width + reach; ++i) {
                     const size_t q = r + size_t(wrapNear(i, width));
-                    padded[size_t(i + reach)] = along[q] * along[q];
+                    padded[size_t(i + reach)] = along[q];
                     paddedOwner[size_t(i + reach)] = alongOwner[q];
                 }
-                // Every along ≤ maxAlong < reach: the window always completes.
+                // Every distance along ≤ maxAlong < reach: the window always completes.
                 windowAlongLine(width, reach, padded.data(), paddedOwner.data(),
                                 dist2.data() + r, owner.data() + r);
             }
