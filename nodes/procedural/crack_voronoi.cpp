@@ -33,8 +33,8 @@ struct SiteGeometry {
     std::vector<Segment> segments;
     std::vector<int> firstSegment;  // per site, plus one end marker
     std::vector<float> cogX, cogY;  // centres of gravity (texels, in [0, size))
-    // Per site: bounding-box centre (unwrapped, like the segments) and half extent plus half
-    // a texel: one wrap of the query point relative to the centre serves every segment.
+    // Per site: bounding-box centre (unwrapped, like the segments) and half extent plus a
+    // texel: one wrap of the query point relative to the centre serves every segment.
     std::vector<float> boxX, boxY, reachX, reachY;
     std::vector<float> depth;       // Site::depth
     // Presence p = clamp(depth, 0, 1) (morphing fades sites in and out through their depth) and
@@ -43,7 +43,6 @@ struct SiteGeometry {
     std::vector<float> presence, weight;
     std::vector<int> siteIndex;  // index into the SiteSet (sites of presence 0 are left out)
     int weakCount = 0;
-    bool full(int s) const { return weight[s] == 1.0f; }
 };
 
 // d − size·round(d / size) for |d| < 8·size; truncation instead of floor() because the
@@ -153,84 +152,108 @@ SiteGeometry buildGeometry(const SiteSet& sites, int size, bool pointSites) {
     return g;
 }
 
-// Calls visit(tx, ty) with the texel of every sample along site s's segments, a quarter texel
-// apart, segment by segment from one end to the other (repeats included).
-template <typename Visit>
-void forEachSiteSample(const SiteGeometry& g, int s, Visit&& visit) {
-    const int n = g.size;
-    for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
-        const Segment& seg = g.segments[k];
-        const float length = 2.0f * std::sqrt(seg.hx * seg.hx + seg.hy * seg.hy);
-        const int steps = int(std::ceil(length * 4.0f));
-        for (int i = 0; i <= steps; ++i) {
-            const float t = steps ? 2.0f * float(i) / float(steps) - 1.0f : 0.0f;
-            visit(wrapIndex(int(std::floor(seg.mx + t * seg.hx)), n),
-                  wrapIndex(int(std::floor(seg.my + t * seg.hy)), n));
-        }
-    }
-}
-
-// Seeds for the first transform: every texel a site's segments pass through (sampled at
-// quarter texels) carries that site; where sites share a texel the nearer one keeps it.
-// Returns the full sites that lost seed texels to nearer sites (polylines that cross or run
-// within a texel of each other), in index order: next to those stretches the seed labels can
-// be wrong by more than a texel, so these sites are added exactly afterwards (growLateSites).
-std::vector<int> rasteriseSites(const SiteGeometry& g, std::vector<int32_t>& seedSite) {
-    const int n = g.size;
-    seedSite.assign(size_t(n) * n, -1);
-    const int sites = int(g.firstSegment.size()) - 1;
-    std::vector<uint8_t> robbed(size_t(sites), 0);
-    auto centreDistance2 = [&](int s, int tx, int ty) {
-        return distance2ToSite(g, s, float(tx) + 0.5f, float(ty) + 0.5f);
-    };
-    for (int s = 0; s < sites; ++s) {
-        if (!g.full(s)) continue;  // weak sites are grown into the cells afterwards
-        int lastTexel = -1;
-        forEachSiteSample(g, s, [&](int tx, int ty) {
-            const int texel = ty * n + tx;
-            if (texel == lastTexel) return;
-            lastTexel = texel;
-            int32_t& owner = seedSite[texel];
-            if (owner == s) return;
-            if (owner >= 0) {
-                const float mine = centreDistance2(s, tx, ty);
-                const float theirs = centreDistance2(owner, tx, ty);
-                if (mine > theirs || (mine == theirs && owner < s)) {
-                    robbed[size_t(s)] = 1;
-                    return;
-                }
-                robbed[size_t(owner)] = 1;
-            }
-            owner = s;
-        });
-    }
-    std::vector<int> result;
-    for (int s = 0; s < sites; ++s)
-        if (robbed[size_t(s)]) result.push_back(s);
-    return result;
-}
-
-// Nearest site per texel centre. The transform over rasterised seeds is within about one
-// texel of the truth, so a texel's site is among the seed labels of its 3×3 neighbourhood.
-// Per 8×8 block the texels are decided exactly among all labels of the block and its
-// one-texel ring (a superset: still exact), a row of eight texels at a time; a block whose
-// ring carries one label keeps it (tests compare with brute force up to 160²). Ties go to the
-// smaller site index.
+// Nearest (weighted) site per texel centre, exactly, by blocks of 8×8 texels. Every distance
+// function is 1-Lipschitz, so over a block of centre c and radius ρ (centre to its farthest
+// texel centre) d_s / w_s lies within ρ / w_s of d_s(c) / w_s: only sites with
+// (d_s(c) − ρ) / w_s ≤ U = min_t (d_t(c) + ρ) / w_t can win a texel of the block. Those are
+// found through a grid of buckets (sites by box centre) searched ring by ring until no
+// farther site can pass, and the block's texels are decided among them a row of eight at a
+// time. Keys are d² / w², ties go to the smaller site index (tests compare with brute force,
+// plain and weighted, up to 192²).
 constexpr int kBlock = 8;
-constexpr int kLabelRing = 3;  // texels around a block whose seed labels are candidates
+constexpr float kBlockRadius = 3.5f * 1.41421356f + 0.01f;  // + slack for rounding
 
-// Per texel of the decided blocks: squared distance to its site and the second-nearest
-// candidate (findCrossings reuses them for the border function at texel centres).
+// Per texel: the key (d² / w²) of its site and the second-nearest candidate with its key
+// (findCrossings reuses them for the border function at texel centres; −1 / ∞ when the block
+// had one candidate).
 struct NearestTwo {
-    std::vector<uint8_t> decided;  // per block: the fields below are set
-    std::vector<float> d2, secondD2;
+    std::vector<float> key, secondKey;
     std::vector<int32_t> second;
 };
+
+// Sites by the bucket of their box centre, `count`² buckets of `size` texels.
+struct SiteBuckets {
+    int count = 1;
+    float size = 1.0f;
+    float maxReach = 0.0f;        // the largest box half extent (+1) over the sites
+    std::vector<int32_t> first;  // per bucket, plus one end marker: into `sites`
+    std::vector<int32_t> sites;
+};
+
+SiteBuckets bucketSites(const SiteGeometry& g) {
+    SiteBuckets b;
+    const int n = g.size, siteCount = int(g.firstSegment.size()) - 1;
+    // About one site per bucket, at least 8 texels a side.
+    b.count = std::clamp(int(std::sqrt(float(siteCount))), 1, std::max(1, n / 8));
+    b.size = float(n) / float(b.count);
+    std::vector<int32_t> bucketOf(static_cast<size_t>(siteCount));
+    b.first.assign(size_t(b.count) * b.count + 1, 0);
+    for (int s = 0; s < siteCount; ++s) {
+        const int bx = wrapIndex(int(std::floor(g.boxX[s] / b.size)), b.count);
+        const int by = wrapIndex(int(std::floor(g.boxY[s] / b.size)), b.count);
+        bucketOf[size_t(s)] = by * b.count + bx;
+        ++b.first[size_t(bucketOf[size_t(s)]) + 1];
+        b.maxReach = std::max({b.maxReach, g.reachX[s], g.reachY[s]});
+    }
+    for (size_t i = 1; i < b.first.size(); ++i) b.first[i] += b.first[i - 1];
+    b.sites.resize(size_t(siteCount));
+    std::vector<int32_t> fill(b.first.begin(), b.first.end() - 1);
+    for (int s = 0; s < siteCount; ++s) b.sites[size_t(fill[size_t(bucketOf[size_t(s)])]++)] = s;
+    return b;
+}
+
+// The candidates of the block centred at (cx, cy), ascending; `found` is scratch.
+void blockCandidates(const SiteGeometry& g, const SiteBuckets& b, float cx, float cy,
+                     std::vector<std::pair<int, float>>& found, std::vector<int>& candidates) {
+    const float size = float(g.size);
+    float upper = kInf;  // U
+    found.clear();
+    auto consider = [&](int s) {
+        const float invW = 1.0f / g.weight[s];
+        // A lower bound from the site's box first: most sites of the search end there.
+        const float bx = std::max(0.0f, std::abs(wrapDelta(g.boxX[s] - cx, size, g.invSize)) -
+                                            (g.reachX[s] - 1.0f));
+        const float by = std::max(0.0f, std::abs(wrapDelta(g.boxY[s] - cy, size, g.invSize)) -
+                                            (g.reachY[s] - 1.0f));
+        if ((std::sqrt(bx * bx + by * by) - kBlockRadius) * invW > upper) return;
+        const float d = std::sqrt(distance2ToSite(g, s, cx, cy));
+        upper = std::min(upper, (d + kBlockRadius) * invW);
+        found.push_back({s, (d - kBlockRadius) * invW});
+    };
+    const int bcx = wrapIndex(int(std::floor(cx / b.size)), b.count);
+    const int bcy = wrapIndex(int(std::floor(cy / b.size)), b.count);
+    const int maxRing = (b.count - 1) / 2;  // rings up to here meet no bucket twice
+    bool closed = false;
+    for (int ring = 0; ring <= maxRing && !closed; ++ring) {
+        // Sites of this ring lie at least (ring − 1)·size − maxReach from the centre, and
+        // weights ≤ 1 only make them farther.
+        closed = float(ring - 1) * b.size - b.maxReach - kBlockRadius > upper;
+        if (closed) break;
+        for (int dy = -ring; dy <= ring; ++dy)
+            for (int dx = -ring; dx <= ring; ++dx) {
+                if (std::max(std::abs(dx), std::abs(dy)) != ring) continue;
+                const int bucket = wrapIndex(bcy + dy, b.count) * b.count + wrapIndex(bcx + dx, b.count);
+                for (int i = b.first[size_t(bucket)]; i < b.first[size_t(bucket) + 1]; ++i)
+                    consider(b.sites[size_t(i)]);
+            }
+    }
+    if (!closed && 2 * maxRing + 1 < b.count) {
+        // An even bucket count leaves a last row and column the rings did not reach, and the
+        // bound is still open (few sites on the tile): consider every site instead.
+        found.clear();
+        upper = kInf;
+        for (int s = 0; s < int(g.firstSegment.size()) - 1; ++s) consider(s);
+    }
+    candidates.clear();
+    for (const auto& [s, lower] : found)
+        if (lower <= upper) candidates.push_back(s);
+    std::sort(candidates.begin(), candidates.end());
+}
 
 // The block's texels (x0.., y0..; w×h of them) against candidates in ascending order.
 __attribute__((target_clones("avx2", "default"))) void decideBlock(
     const SiteGeometry& g, int x0, int y0, int w, int h, const int* candidates, int count,
-    int32_t* exact, NearestTwo& two) {
+    int32_t* label, NearestTwo& two) {
     const int n = g.size;
     const float size = float(n), half = 0.5f * size;
     const float blockX = float(x0) + 0.5f * float(kBlock), blockY = float(y0) + 0.5f * float(kBlock);
@@ -244,6 +267,7 @@ __attribute__((target_clones("avx2", "default"))) void decideBlock(
     }
     for (int c = 0; c < count; ++c) {
         const int s = candidates[c];
+        const float invW2 = 1.0f / (g.weight[s] * g.weight[s]);  // 1 for full sites: key = d²
         // One periodic image of the site serves the whole block when the block lies within half
         // a tile of it (always, but for a handful of sites per tile); else texel by texel.
         const float cx = wrapDelta(g.boxX[s] - blockX, size, g.invSize);
@@ -272,133 +296,52 @@ __attribute__((target_clones("avx2", "default"))) void decideBlock(
             } else {
                 for (int i = 0; i < w; ++i) d2[i] = distance2ToSite(g, s, laneX[i], py);
             }
-            const Ints8 closer = d2 < best[r], closerThanSecond = d2 < second[r];
-            second[r] = closer ? best[r] : (closerThanSecond ? d2 : second[r]);
+            const Floats8 key = d2 * invW2;
+            const Ints8 closer = key < best[r], closerThanSecond = key < second[r];
+            second[r] = closer ? best[r] : (closerThanSecond ? key : second[r]);
             secondSite[r] = closer ? site[r] : (closerThanSecond ? Ints8{} + s : secondSite[r]);
-            best[r] = closer ? d2 : best[r];
+            best[r] = closer ? key : best[r];
             site[r] = closer ? Ints8{} + s : site[r];
         }
     }
     for (int r = 0; r < h; ++r) {
         const size_t at = size_t(y0 + r) * n + x0;
         for (int i = 0; i < w; ++i) {
-            exact[at + i] = site[r][i];
-            two.d2[at + i] = best[r][i];
+            label[at + i] = site[r][i];
+            two.key[at + i] = best[r][i];
             two.second[at + i] = secondSite[r][i];
-            two.secondD2[at + i] = second[r][i];
+            two.secondKey[at + i] = second[r][i];
         }
     }
 }
 
-void refineLabels(const SiteGeometry& g, const std::vector<int32_t>& approx,
-                  std::vector<int32_t>& exact, NearestTwo& two, const CancelToken* cancel) {
+void nearestSites(const SiteGeometry& g, std::vector<int32_t>& label, NearestTwo& two,
+                  const CancelToken* cancel) {
     const int n = g.size;
-    exact.resize(approx.size());
+    const size_t count = size_t(n) * n;
+    label.resize(count);  // every texel is written below
+    two.key.resize(count);
+    two.secondKey.resize(count);
+    two.second.resize(count);
+    const SiteBuckets buckets = bucketSites(g);
     const int blocks = (n + kBlock - 1) / kBlock;
-    two.decided.resize(size_t(blocks) * blocks);
-    two.d2.resize(approx.size());  // written in the decided blocks only
-    two.secondD2.resize(approx.size());
-    two.second.resize(approx.size());
     parallelFor(
         0, blocks, 1,
         [&](int64_t b0, int64_t b1) {
-            int candidates[(kBlock + 2 * kLabelRing) * (kBlock + 2 * kLabelRing)];
+            std::vector<std::pair<int, float>> found;
+            std::vector<int> candidates;
             for (int64_t by = b0; by < b1; ++by) {
                 const int y0 = int(by) * kBlock, h = std::min(kBlock, n - y0);
                 for (int x0 = 0; x0 < n; x0 += kBlock) {
                     const int w = std::min(kBlock, n - x0);
-                    int count = 0;
-                    int32_t last = -1;
-                    for (int dy = -kLabelRing; dy < h + kLabelRing; ++dy) {
-                        const int32_t* row = approx.data() + size_t(wrapNear(y0 + dy, n)) * n;
-                        for (int dx = -kLabelRing; dx < w + kLabelRing; ++dx) {
-                            const int32_t label = row[wrapNear(x0 + dx, n)];
-                            if (label == last) continue;  // runs of one label are the rule
-                            last = label;
-                            bool seen = false;
-                            for (int i = 0; i < count && !seen; ++i) seen = candidates[i] == label;
-                            if (!seen) candidates[count++] = label;
-                        }
-                    }
-                    two.decided[size_t(by) * blocks + size_t(x0 / kBlock)] = count > 1;
-                    if (count == 1) {
-                        for (int r = 0; r < h; ++r)
-                            std::fill_n(exact.data() + size_t(y0 + r) * n + x0, w, candidates[0]);
-                        continue;
-                    }
-                    std::sort(candidates, candidates + count);
-                    decideBlock(g, x0, y0, w, h, candidates, count, exact.data(), two);
+                    blockCandidates(g, buckets, float(x0) + 0.5f * float(kBlock),
+                                    float(y0) + 0.5f * float(kBlock), found, candidates);
+                    decideBlock(g, x0, y0, w, h, candidates.data(), int(candidates.size()),
+                                label.data(), two);
                 }
             }
         },
         cancel);
-}
-
-struct LateScratch {  // kept between calls
-    std::vector<int32_t> visited, queue;
-    int32_t mark = 0;
-};
-
-// Sites that join the diagram afterwards, one at a time, heaviest first: full sites that lost
-// seed texels (in index order), then the weak ones. The region a site s wins against sites at
-// least as heavy is star-shaped along the segments to its nearest points, and
-// g = d_s / w_s − (current best d / w) is 2 / w_s-Lipschitz, so an 8-connected flood from the
-// texels s passes through, continued wherever g < √2 / w_s, reaches every texel centre s wins
-// (a current label that is still too far only lowers g): the labels are those of the weighted
-// diagram, exactly. Blocks where a label changes lose their refineLabels distances.
-void growLateSites(const SiteGeometry& g, const std::vector<int>& robbed,
-                   std::vector<int32_t>& label, LateScratch& scratch, NearestTwo& two,
-                   const CancelToken* cancel) {
-    const int n = g.size;
-    const int sites = int(g.firstSegment.size()) - 1;
-    const int blocks = (n + kBlock - 1) / kBlock;
-    std::vector<int> order = robbed, weak;
-    for (int s = 0; s < sites; ++s)
-        if (!g.full(s)) weak.push_back(s);
-    std::stable_sort(weak.begin(), weak.end(),
-                     [&](int a, int b) { return g.weight[a] > g.weight[b]; });
-    order.insert(order.end(), weak.begin(), weak.end());
-    if (order.empty()) return;
-    // visited[texel] == mark: seen by the current site's flood. Marks grow across sites and
-    // calls, so the buffer is cleared only when it is new or the marks run out.
-    std::vector<int32_t>& visited = scratch.visited;
-    if (visited.size() != size_t(n) * n || scratch.mark > (1 << 30)) {
-        visited.assign(size_t(n) * n, -1);
-        scratch.mark = 0;
-    }
-    std::vector<int32_t>& queue = scratch.queue;
-    auto weighted = [&](int s, int x, int y) {
-        return std::sqrt(distance2ToSite(g, s, float(x) + 0.5f, float(y) + 0.5f)) / g.weight[s];
-    };
-    for (const int s : order) {
-        if (cancel) cancel->checkCancelled();
-        const float slack = 1.4143f / g.weight[s];
-        const int32_t mark = ++scratch.mark;
-        queue.clear();
-        auto visit = [&](int x, int y) {
-            const size_t texel = size_t(y) * n + x;
-            if (visited[texel] == mark) return;
-            visited[texel] = mark;
-            const int owner = label[texel];
-            // The owner's distance is refineLabels' while no label of the block has changed.
-            const size_t block = size_t(y / kBlock) * blocks + size_t(x / kBlock);
-            const float mine = weighted(s, x, y);
-            const float theirs = two.decided[block] ? std::sqrt(two.d2[texel]) / g.weight[owner]
-                                                    : weighted(owner, x, y);
-            if (mine < theirs || (mine == theirs && s < owner)) {
-                label[texel] = s;
-                two.decided[block] = 0;
-            }
-            if (mine - theirs < slack) queue.push_back(int32_t(texel));
-        };
-        forEachSiteSample(g, s, visit);
-        for (size_t head = 0; head < queue.size(); ++head) {
-            const int y = int(queue[head] / n), x = int(queue[head] % n);
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx)
-                    if (dx || dy) visit(wrapNear(x + dx, n), wrapNear(y + dy, n));
-        }
-    }
 }
 
 // A sample of the Voronoi border on a texel edge where the label changes, stored in the texel
@@ -488,16 +431,12 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label,
                    const NearestTwo& two, float meanSpacing, float depthVariation,
                    CrossingTable& table, const CancelToken* cancel) {
     const int n = g.size;
-    const int blocks = (n + kBlock - 1) / kBlock;
-    // d_s / w_s at texel (x, y): from refineLabels where it decided the texel's block (and
-    // no late site changed a label there) and s is its nearest or second-nearest site, else
-    // evaluated.
+    // d_s / w_s at texel (x, y): from nearestSites when s is the texel's nearest or
+    // second-nearest candidate (the keys are d² / w²), else evaluated.
     auto weightedDistance = [&](int s, int x, int y) {
         const size_t texel = size_t(y) * n + x;
-        if (two.decided[size_t(y / kBlock) * blocks + size_t(x / kBlock)]) {
-            if (label[texel] == s) return std::sqrt(two.d2[texel]) / g.weight[s];
-            if (two.second[texel] == s) return std::sqrt(two.secondD2[texel]) / g.weight[s];
-        }
+        if (label[texel] == s) return std::sqrt(two.key[texel]);
+        if (two.second[texel] == s) return std::sqrt(two.secondKey[texel]);
         return std::sqrt(distance2ToSite(g, s, float(x) + 0.5f, float(y) + 0.5f)) / g.weight[s];
     };
     const size_t count = size_t(n) * n;
@@ -852,13 +791,11 @@ void boxBlurWrapped(int n, int r, std::vector<float>& data, std::vector<float>& 
 // for the next call: re-touching fresh pages costs more than the transforms on the target VMs,
 // and dragging a slider evaluates the same size again and again.
 struct CrackScratch {
-    std::vector<int32_t> seedSite, nearestSeed, label, transformRows;
-    std::vector<uint8_t> isSeed;
+    std::vector<int32_t> label;
     NearestTwo nearestTwo;
     CrossingTable crossings;
     BorderScratch border;
     std::vector<float> distance, factor, blurTmp;
-    LateScratch late;
     std::vector<WeakTexel> weak;
 };
 
@@ -922,28 +859,10 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
         std::unique_ptr<CrackScratch>& s;
         ~Release() { scratchPool().release(std::move(s)); }
     } release{scratch};
-    auto& [seedSite, nearestSeed, label, transformRows, isSeed, nearestTwo, crossings, border,
-           distance, factor, blurTmp, late, weak] = *scratch;
+    auto& [label, nearestTwo, crossings, border, distance, factor, blurTmp, weak] = *scratch;
 
-    // 1. Nearest site per texel: rasterised seeds → labelled distance transform → exact.
-    const std::vector<int> robbed = rasteriseSites(g, seedSite);
-    isSeed.resize(seedSite.size());
-    parallelForRows(
-        n,
-        [&](int y0, int y1) {
-            for (size_t i = size_t(y0) * n; i < size_t(y1) * n; ++i) isSeed[i] = seedSite[i] >= 0;
-        },
-        cancel);
-    periodicNearestSeed(n, n, isSeed.data(), nearestSeed, cancel, &transformRows);
-    parallelForRows(
-        n,
-        [&](int y0, int y1) {  // seed texel → its site, in place
-            for (size_t i = size_t(y0) * n; i < size_t(y1) * n; ++i)
-                nearestSeed[i] = seedSite[nearestSeed[i]];
-        },
-        cancel);
-    refineLabels(g, nearestSeed, label, nearestTwo, cancel);
-    growLateSites(g, robbed, label, late, nearestTwo, cancel);
+    // 1. Nearest (weighted) site per texel, exactly.
+    nearestSites(g, label, nearestTwo, cancel);
 
     // 2. Border samples on label-changing texel edges, then distance to them.
     findCrossings(g, label, nearestTwo, meanSpacing, params.depthVariation, crossings, cancel);
