@@ -873,6 +873,7 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
     const float kappa = std::pow(4.0f, std::clamp(params.sharpness, 0.0f, 1.0f));
     const bool gaussian = std::abs(kappa - 2.0f) < 1e-6f;
     const float ln2 = std::log(2.0f);
+    const float tail = std::pow(30.0f / ln2, 1.0f / (gaussian ? 2.0f : kappa));
     const float depth = std::max(0.0f, params.depth);
     const bool anyWeak = g.weakCount > 0;
     if (anyWeak)
@@ -888,8 +889,10 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
                 const float f = std::max(0.0f, factor[i]);
                 const float h = std::max(1e-3f, halfWidth * std::sqrt(f));  // crack half-width
                 const float u = d / h;
-                const float profile = gaussian ? std::exp(-ln2 * u * u)
-                                               : std::exp(-ln2 * std::pow(u, kappa));
+                // Beyond the tail the profile is below e⁻³⁰: 0 (most texels, no exp).
+                const float profile = u >= tail ? 0.0f
+                                      : gaussian ? std::exp(-ln2 * u * u)
+                                                 : std::exp(-ln2 * std::pow(u, kappa));
                 const float t = std::min(d / domeRadius, 1.0f);
                 const float dome = 1.0f - (1.0f - t) * (1.0f - t);
                 float mask = std::clamp(h - d + 0.5f, 0.0f, 1.0f) * (f > 0.0f ? 1.0f : 0.0f);

@@ -404,13 +404,17 @@ float nearestPointAlongColumns(int width, int height, const float* offset, float
                 int32_t who[kStripWidth];
                 std::fill(first, first + n, -1);
                 std::fill(last, last + n, -1);
-                for (int y = 0; y < height; ++y) {
+                // Each column's first and last point, scanning in from both ends only until
+                // every column of the strip has one (points are a few rows apart).
+                for (int y = 0, found = 0; y < height && found < n; ++y) {
                     const float* row = offset + size_t(y) * width + x0;
-                    for (int i = 0; i < n; ++i) {
-                        const bool has = row[i] == row[i];  // not NaN
-                        first[i] = has && first[i] < 0 ? y : first[i];
-                        last[i] = has ? y : last[i];
-                    }
+                    for (int i = 0; i < n; ++i)
+                        if (first[i] < 0 && row[i] == row[i]) first[i] = y, ++found;  // not NaN
+                }
+                for (int y = height - 1, found = 0; y >= 0 && found < n; --y) {
+                    const float* row = offset + size_t(y) * width + x0;
+                    for (int i = 0; i < n; ++i)
+                        if (last[i] < 0 && row[i] == row[i]) last[i] = y, ++found;
                 }
                 // Forward: the last point owned before row y (wrapping round from the end).
                 for (int i = 0; i < n; ++i) {
