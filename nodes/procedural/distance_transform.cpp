@@ -346,13 +346,10 @@ void forEachLine(int width, int height, bool columns, const float* in, const int
 // Owner positions are ordered (point i lies in [i + 0.5, i + 1.5]), so the nearest point is
 // the last owner before j or the first owner from j on.
 void nearestPointOnLine(int n, const float* offset, float* distance, int32_t* owner) {
-    int first = -1, last = -1;
-    for (int i = 0; i < n; ++i)
-        if (!std::isnan(offset[i])) {
-            if (first < 0) first = i;
-            last = i;
-        }
-    if (first < 0) {
+    int first = 0, last = n - 1;
+    while (first < n && std::isnan(offset[first])) ++first;
+    while (last > first && std::isnan(offset[last])) --last;
+    if (first == n) {
         std::fill(distance, distance + n, std::numeric_limits<float>::infinity());
         std::fill(owner, owner + n, -1);
         return;
