@@ -192,6 +192,32 @@ Image falseColour(const Image& ids) {
     return out;
 }
 
+// Cell ids identical to brute force except at ties (|d1 − d2| < 1e-3 texel), and ties rare.
+void checkCellIdsAgainstBruteForce(const SiteSet& sites, const CrackMaps& maps, int size,
+                                   bool pointSites) {
+    QCOMPARE(maps.cellId.width(), size);
+    int idMismatch = 0, ties = 0;
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            const Nearest r = bruteNearest(sites, x + 0.5, y + 0.5, size, pointSites);
+            if (r.d2 - r.d1 < 1e-3) {
+                ++ties;
+                continue;
+            }
+            if (maps.cellId.at(x, y) == float(sites.sites()[r.index].id) || ++idMismatch >= 5)
+                continue;
+            int got = -1;
+            for (int i = 0; i < int(sites.size()); ++i)
+                if (float(sites.sites()[i].id) == maps.cellId.at(x, y)) got = i;
+            qInfo("mismatch at %d %d: want %d (d1 %.4f d2 %.4f) got %d (d %.4f)", x, y, r.index,
+                  r.d1, r.d2, got,
+                  got >= 0 ? bruteSiteDistance(sites.sites()[got], x + 0.5, y + 0.5, size, pointSites)
+                           : -1.0);
+        }
+    QCOMPARE(idMismatch, 0);
+    QVERIFY(ties < size * size / 100);
+}
+
 }  // namespace
 
 class TestCrackVoronoi : public QObject {
@@ -224,27 +250,7 @@ private slots:
         const SiteSet sites = makeSites(grid, vertices, seed, {0.37f, 0.81f}, pointEvery);
         const CrackMaps maps = computeVoronoiCracks(sites, paramsFor(size, pointSites));
         QCOMPARE(maps.cellId.width(), size);
-        int idMismatch = 0, ties = 0;
-        for (int y = 0; y < size; ++y)
-            for (int x = 0; x < size; ++x) {
-                const Nearest r = bruteNearest(sites, x + 0.5, y + 0.5, size, pointSites);
-                if (r.d2 - r.d1 < 1e-3) {
-                    ++ties;
-                    continue;
-                }
-                if (maps.cellId.at(x, y) != float(sites.sites()[r.index].id)) {
-                    if (++idMismatch < 5) {
-                        int got = -1;
-                        for (int i = 0; i < int(sites.size()); ++i)
-                            if (float(sites.sites()[i].id) == maps.cellId.at(x, y)) got = i;
-                        qInfo("mismatch at %d %d: want %d (d1 %.4f d2 %.4f) got %d (d %.4f)", x, y,
-                              r.index, r.d1, r.d2, got,
-                              got >= 0 ? bruteSiteDistance(sites.sites()[got], x + 0.5, y + 0.5, size, pointSites) : -1.0);
-                    }
-                }
-            }
-        QCOMPARE(idMismatch, 0);
-        QVERIFY(ties < size * size / 100);
+        checkCellIdsAgainstBruteForce(sites, maps, size, pointSites);
 
         const std::vector<double> ref = bruteCrackDistance(sites, size, pointSites);
         double maxError = 0.0, sumError = 0.0;
@@ -285,20 +291,7 @@ private slots:
         p.vertices = 6;
         const SiteSet sites = generatePolylineSites(p, nullptr, seed);
         const CrackMaps maps = computeVoronoiCracks(sites, paramsFor(size, false));
-        int idMismatch = 0, ties = 0;
-        for (int y = 0; y < size; ++y)
-            for (int x = 0; x < size; ++x) {
-                const Nearest r = bruteNearest(sites, x + 0.5, y + 0.5, size, false);
-                if (r.d2 - r.d1 < 1e-3) {
-                    ++ties;
-                    continue;
-                }
-                if (maps.cellId.at(x, y) != float(sites.sites()[r.index].id) && ++idMismatch < 5)
-                    qInfo("mismatch at %d %d: want site %d (d1 %.4f, d2 %.4f)", x, y, r.index,
-                          r.d1, r.d2);
-            }
-        QCOMPARE(idMismatch, 0);
-        QVERIFY(ties < size * size / 100);
+        checkCellIdsAgainstBruteForce(sites, maps, size, false);
     }
 
     // Cell ids at a larger scale (160², 144 polyline and point sites): identical except at ties.
