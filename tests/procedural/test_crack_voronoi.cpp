@@ -84,10 +84,24 @@ struct Nearest {
     int index;
     double d1, d2;
 };
+// Nearest and second-nearest site over all sites. A site is measured exactly unless a lower
+// bound already rules it out for both places: the distance to its first vertex (or centroid)
+// minus the farthest vertex from it (segments lie within that radius).
 Nearest bruteNearest(const SiteSet& sites, double px, double py, int n, bool point) {
     Nearest r{-1, 1e300, 1e300};
     for (int i = 0; i < int(sites.size()); ++i) {
-        const double d = bruteSiteDistance(sites.sites()[i], px, py, n, point);
+        const Site& site = sites.sites()[i];
+        const glm::dvec2 anchor = glm::dvec2(point ? site.centroid() : site.vertices[0]) * double(n);
+        double radius = 0.0;
+        if (!point)
+            for (const glm::vec2& v : site.vertices)
+                radius = std::max(radius, glm::length(glm::dvec2(v) * double(n) - anchor));
+        double dx = std::fmod(std::abs(anchor.x - px), double(n));
+        double dy = std::fmod(std::abs(anchor.y - py), double(n));
+        dx = std::min(dx, n - dx);
+        dy = std::min(dy, n - dy);
+        if (std::sqrt(dx * dx + dy * dy) - radius > r.d2) continue;
+        const double d = bruteSiteDistance(site, px, py, n, point);
         if (d < r.d1) {
             r.d2 = r.d1;
             r.d1 = d;
