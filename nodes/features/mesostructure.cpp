@@ -136,6 +136,36 @@ void linesToTexelsTransposed(const float* plane, int w, int h, const float* rowF
         }
 }
 
+// Horizon slopes along one segment of `length` heights, for the steps in [w, end): the upper
+// hull of the steps ahead (forward: towards larger j) or behind, kept on `stack`; step j's
+// slope goes to dst[j − w]. Hull points under the line from j to the next one are popped: they
+// are no horizon for j nor for any step after it in the sweep.
+template <bool Forward>
+void hullSweep(const float* heights, int length, int w, int end, float stepLength, int* stack,
+               float* dst) {
+    int top = 0;  // stack[0..top) holds the hull
+    const int first = Forward ? length - 1 : 0, last = Forward ? w - 1 : end, step = Forward ? -1 : 1;
+    for (int j = first; j != last; j += step) {
+        const float hj = heights[j];
+        // Distances from j along the sweep's direction of view (positive).
+        auto ahead = [j](int p) { return float(Forward ? p - j : j - p); };
+        while (top >= 2) {
+            const int p = stack[top - 1], q = stack[top - 2];
+            if ((heights[p] - hj) * ahead(q) <= (heights[q] - hj) * ahead(p)) --top;
+            else break;
+        }
+        if (Forward ? j < end : j >= w) {
+            float slope = 0.0f;
+            if (top >= 1) {
+                const int p = stack[top - 1];
+                slope = (heights[p] - hj) / (ahead(p) * stepLength);
+            }
+            dst[j - w] = std::max(slope, 0.0f);
+        }
+        stack[top++] = j;
+    }
+}
+
 // With `transposedOutput` the slopes go to fwd / bwd in the transposed layout (an h × w grid):
 // the sweeps of directions nearer to ±y run on the transposed heights.
 void sweepLinePair(const float* hf, int w, int h, double dy, float* fwd, float* bwd,
@@ -189,50 +219,8 @@ void sweepLinePair(const float* hf, int w, int h, double dy, float* fwd, float* 
                     seg[x] = h0 + rowFrac[x] * (h1 - h0);
                 }
             }
-            if (fwd) {
-                float* dst = sc.fwdSegment.data();  // step j's slope at dst[j − w]
-                int top = 0;  // stack[0..top) holds the upper hull of the steps ahead
-                for (int j = length - 1; j >= w; --j) {
-                    const float hj = heights[j];
-                    // Pop hull points under the line from j to the next one: they are no
-                    // horizon for j nor for any step behind it.
-                    while (top >= 2) {
-                        const int p = stack[top - 1], q = stack[top - 2];
-                        if ((heights[p] - hj) * float(q - j) <= (heights[q] - hj) * float(p - j)) --top;
-                        else break;
-                    }
-                    if (j < end) {
-                        float slope = 0.0f;
-                        if (top >= 1) {
-                            const int p = stack[top - 1];
-                            slope = (heights[p] - hj) / (float(p - j) * stepLength);
-                        }
-                        dst[j - w] = std::max(slope, 0.0f);
-                    }
-                    stack[top++] = j;
-                }
-            }
-            if (bwd) {
-                float* dst = sc.bwdSegment.data();
-                int top = 0;  // the upper hull of the steps behind
-                for (int j = 0; j < end; ++j) {
-                    const float hj = heights[j];
-                    while (top >= 2) {
-                        const int p = stack[top - 1], q = stack[top - 2];
-                        if ((heights[p] - hj) * float(j - q) <= (heights[q] - hj) * float(j - p)) --top;
-                        else break;
-                    }
-                    if (j >= w) {
-                        float slope = 0.0f;
-                        if (top >= 1) {
-                            const int p = stack[top - 1];
-                            slope = (heights[p] - hj) / (float(j - p) * stepLength);
-                        }
-                        dst[j - w] = std::max(slope, 0.0f);
-                    }
-                    stack[top++] = j;
-                }
-            }
+            if (fwd) hullSweep<true>(heights, length, w, end, stepLength, stack, sc.fwdSegment.data());
+            if (bwd) hullSweep<false>(heights, length, w, end, stepLength, stack, sc.bwdSegment.data());
             // Column x of the line that starts at row y0 passes just below row y0 + rowOffset[x].
             for (int i = 0; i < lines; ++i) {
                 const int y0 = lineRow(s, i0 + i);
