@@ -224,7 +224,7 @@ void blockCandidates(const SiteGeometry& g, const SiteBuckets& b, float cx, floa
     const int bcy = wrapIndex(int(std::floor(cy / b.size)), b.count);
     const int maxRing = (b.count - 1) / 2;  // rings up to here meet no bucket twice
     bool closed = false;
-    for (int ring = 0; ring <= maxRing && !closed; ++ring) {
+    for (int ring = 0; ring <= maxRing; ++ring) {
         // Sites of this ring lie at least (ring − 1)·size − maxReach from the centre, and
         // weights ≤ 1 only make them farther.
         closed = float(ring - 1) * b.size - b.maxReach - kBlockRadius > upper;
