@@ -211,6 +211,8 @@ struct LevelView {
     // window mode: sample offsets sorted by ring, in target-level texels and source floats
     const Offset* windowOffsets = nullptr;
     const int* sourceOffsetFloats = nullptr;
+    float windowNorm = 0;  // bound on the norm of a source window vector (rounding slack)
+    bool exhaustive = false;
 };
 
 constexpr int kCompactSamples = 5;
@@ -293,32 +295,107 @@ uint32_t correctCompact(const LevelView& L, const uint32_t* S, int x, int y) {
     return bestCoord;
 }
 
-template <int DP, int WIN>
+// The window kernels compare w×w×D vectors (the paper's 200-D for 5×5 × 8) exactly, but first
+// bound every candidate from below by the distance of the runtime projections, P q against
+// R = P x_c (P: the window PCA's orthonormal axes, so |P (q − x)| ≤ |q − x|): the candidate
+// with the least bound is evaluated first and most others are ruled out by their bound alone.
+// The winner is the one the plain scan in candidate order picks (least distance, first on
+// ties), so results are bit-identical to evaluating every candidate.
+template <int DP, int WIN, int RP>
 uint32_t correctWindow(const LevelView& L, const uint32_t* S, int x, int y) {
     constexpr int n = WIN * WIN, reach = WIN / 2;
     constexpr int sources = 9;  // the 3×3 ring: the first 9 ring-sorted offsets
+    constexpr int maxCandidates = sources * 64 + 16;  // k ≤ 64, guidance entries ≤ 16
     const int W = L.Wl;
+    // Like the compact kernel this is bound by the latency of scattered reads, so addresses
+    // are prefetched as soon as they are known: the bases' coherent sets, then the candidates'
+    // runtime vectors (while the query is gathered and projected).
+    uint32_t nb[sources], bases[sources];
+    int baseCount = 0;
+    for (int o = 0; o < sources; ++o) {
+        const int sx = wrapIndex(x + L.windowOffsets[o].dx, W);
+        const int sy = wrapIndex(y + L.windowOffsets[o].dy, L.Hl);
+        nb[o] = S[size_t(sy) * W + sx];
+        const uint32_t base = L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
+                                          -L.h * L.windowOffsets[o].dy);
+        bool seen = false;
+        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
+        if (seen) continue;
+        bases[baseCount++] = base;
+        __builtin_prefetch(L.K + size_t(L.src.index(base)) * L.k);
+        __builtin_prefetch(L.R + size_t(L.src.index(base)) * RP);
+    }
+    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * W + x]) * L.M;
+    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(L.src.index(guide[m])) * RP);
+
     float q[n][DP];
-    uint32_t nb[sources];
     const float g = L.guidance, ng = 1.0f - g;
+    v4 norm2 = {0, 0, 0, 0};
     for (int o = 0; o < n; ++o) {
         const int sx = wrapIndex(x + L.windowOffsets[o].dx, W);
         const int sy = wrapIndex(y + L.windowOffsets[o].dy, L.Hl);
-        const uint32_t c = S[size_t(sy) * W + sx];
-        if (o < sources) nb[o] = c;
+        const uint32_t c = o < sources ? nb[o] : S[size_t(sy) * W + sx];
         const float* e = L.E + size_t(L.src.index(c)) * DP;
         const float* t = L.T + (size_t(sy) * W + sx) * DP;
-        for (int i = 0; i < DP; i += 4)
-            store4(q[o] + i, load4(e + i) * ng + load4(t + i) * g);
+        for (int i = 0; i < DP; i += 4) {
+            const v4 v = load4(e + i) * ng + load4(t + i) * g;
+            store4(q[o] + i, v);
+            norm2 += v * v;
+        }
     }
+
+    // The candidates in scan order: each base, then its coherent set, then the guidance bin.
+    uint32_t coord[maxCandidates];
+    float factor[maxCandidates];
+    int count = 0;
+    for (int b = 0; b < baseCount; ++b) {
+        coord[count] = bases[b];
+        factor[count++] = 1.0f;
+        const uint32_t* set = L.K + size_t(L.src.index(bases[b])) * L.k;
+        for (int j = 1; j < L.k; ++j) {
+            __builtin_prefetch(L.R + size_t(L.src.index(set[j])) * RP);
+            coord[count] = set[j];
+            factor[count++] = L.penalty;
+        }
+    }
+    for (int m = 0; m < L.M; ++m) {
+        coord[count] = guide[m];
+        factor[count++] = L.penalty;
+    }
+
+    // Lower bounds |P q − R_c|² (unweighted) and the first candidate to evaluate.
+    float qr[RP];
+    {
+        v4 acc[RP / 4];
+        for (int r = 0; r < RP / 4; ++r) acc[r] = -load4(L.cq + 4 * r);
+        for (int o = 0; o < n; ++o) {
+            const float* b = L.Bq + size_t(o) * DP * RP;
+            for (int i = 0; i < DP; ++i) {
+                const float qi = q[o][i];
+                for (int r = 0; r < RP / 4; ++r) acc[r] += load4(b + i * RP + 4 * r) * qi;
+            }
+        }
+        for (int r = 0; r < RP / 4; ++r) store4(qr + 4 * r, acc[r]);
+    }
+    float bound[maxCandidates];
+    int first = 0;
+    for (int c = 0; c < count; ++c) {
+        bound[c] = hsum(squaredDistance4<RP>(qr, L.R + size_t(L.src.index(coord[c])) * RP));
+        if (bound[c] * factor[c] < bound[first] * factor[first]) first = c;
+    }
+    // Rounding: the bound and the distance are sums of terms as large as the vectors, so a
+    // bound is trusted only to a small fraction of their norms.
+    const float slack = 1e-4f * (std::sqrt(hsum(norm2)) + L.windowNorm);
+
     const int margin = reach * L.h;
     float best = INFINITY;
-    uint32_t bestCoord = nb[0];
-    auto evaluate = [&](uint32_t c, float factor) {
-        const int cu = coordU(c), cv = coordV(c);
+    int bestIndex = -1;
+    // Distance of candidate c, or +∞ once it provably cannot win.
+    auto evaluate = [&](int c) {
+        const int cu = coordU(coord[c]), cv = coordV(coord[c]);
         const bool interior = cu >= margin && cu + margin < L.src.W && cv >= margin &&
                               cv + margin < L.src.H;
-        const float* centre = L.E + size_t(L.src.index(c)) * DP;
+        const float* centre = L.E + size_t(L.src.index(coord[c])) * DP;
         v4 acc = {0, 0, 0, 0};
         for (int o = 0; o < n; ++o) {
             const float* e;
@@ -331,30 +408,29 @@ uint32_t correctWindow(const LevelView& L, const uint32_t* S, int x, int y) {
             }
             acc += squaredDistance4<DP>(q[o], e);
             // Exact early termination: the partial sum only grows.
-            if ((o & 3) == 3 && hsum(acc) * factor >= best) return;
+            if ((o & 3) == 3) {
+                const float partial = hsum(acc) * factor[c];
+                if (partial > best || (partial == best && c > bestIndex)) return;
+            }
         }
-        const float d = hsum(acc) * factor;
-        if (d < best) {
+        const float d = hsum(acc) * factor[c];
+        if (d < best || (d == best && c < bestIndex)) {
             best = d;
-            bestCoord = c;
+            bestIndex = c;
         }
     };
-    uint32_t bases[sources];
-    int baseCount = 0;
-    for (int o = 0; o < sources; ++o) {
-        const uint32_t base = L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
-                                          -L.h * L.windowOffsets[o].dy);
-        bool seen = false;
-        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
-        if (seen) continue;
-        bases[baseCount++] = base;
-        evaluate(base, 1.0f);
-        const uint32_t* set = L.K + size_t(L.src.index(base)) * L.k;
-        for (int j = 1; j < L.k; ++j) evaluate(set[j], L.penalty);
+    if (L.exhaustive) {
+        for (int c = 0; c < count; ++c) evaluate(c);
+        return coord[bestIndex];
     }
-    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * W + x]) * L.M;
-    for (int m = 0; m < L.M; ++m) evaluate(guide[m], L.penalty);
-    return bestCoord;
+    evaluate(first);
+    for (int c = 0; c < count; ++c) {
+        if (c == first) continue;
+        const float reachable = std::sqrt(best / factor[c]) + slack;
+        if (bound[c] > reachable * reachable) continue;
+        evaluate(c);
+    }
+    return coord[bestIndex];
 }
 
 using CorrectFn = uint32_t (*)(const LevelView&, const uint32_t*, int, int);
@@ -365,9 +441,11 @@ CorrectFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP) {
             if (DP == 8) return RP == 8 ? correctCompact<8, 8> : correctCompact<8, 16>;
             return RP == 8 ? correctCompact<16, 8> : correctCompact<16, 16>;
         case SynthesisNeighbourhood::Window3:
-            return DP == 8 ? correctWindow<8, 3> : correctWindow<16, 3>;
+            if (DP == 8) return RP == 8 ? correctWindow<8, 3, 8> : correctWindow<8, 3, 16>;
+            return RP == 8 ? correctWindow<16, 3, 8> : correctWindow<16, 3, 16>;
         case SynthesisNeighbourhood::Window5:
-            return DP == 8 ? correctWindow<8, 5> : correctWindow<16, 5>;
+            if (DP == 8) return RP == 8 ? correctWindow<8, 5, 8> : correctWindow<8, 5, 16>;
+            return RP == 8 ? correctWindow<16, 5, 8> : correctWindow<16, 5, 16>;
     }
     return nullptr;
 }
@@ -419,8 +497,8 @@ void checkSource(const Image& app, const SynthesisPrecomputeParams& p) {
     if (app.width() < 4 || app.height() < 4)
         throw Error("synthesis: the source must be at least 4×4 texels");
     if (p.k < 1 || p.k > 64) throw Error("synthesis: k must be in 1..64");
-    if (p.runtimeDims < 1 || p.runtimeDims > 16)
-        throw Error("synthesis: runtime dimensions must be in 1..16");
+    if (p.runtimeDims < 0 || p.runtimeDims > 16)
+        throw Error("synthesis: runtime dimensions must be in 1..16 (0: automatic)");
     if (p.guidanceBins < 1 || p.guidanceBins > 64)
         throw Error("synthesis: guidance bins must be in 1..64");
     if (p.guidanceEntries < 0 || p.guidanceEntries > 16)
@@ -464,7 +542,9 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
     rebuildDerivedLevelData(pre, sourceAppearance, cancel);
 
     const std::vector<Offset> offsets = synthesisNeighbourhoodOffsets(params.neighbourhood);
-    int runtimeDims = std::min(params.runtimeDims, int(offsets.size()) * pre.dims);
+    const int wantedDims = params.runtimeDims > 0 ? params.runtimeDims
+                           : params.neighbourhood == SynthesisNeighbourhood::Compact ? 8 : 16;
+    const int runtimeDims = std::min(wantedDims, int(offsets.size()) * pre.dims);
     pre.runtimePaddedDims = paddedSize(runtimeDims);
     const int W = pre.width, H = pre.height, RP = pre.runtimePaddedDims;
     for (int l = 0; l < levelCount; ++l) {
@@ -587,6 +667,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.T = targetLevels_[l].data();
         view.guidance = params.guidance;
         view.penalty = penalty;
+        view.exhaustive = params.exhaustive;
 
         // Guidance bins of the target texels, by their leading appearance components.
         bins.resize(Nl);
@@ -594,14 +675,16 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             bins[i] = guidanceBinOf(level, pre.params.guidanceBins, view.T + i * DP);
         view.bin = bins.data();
 
-        if (compact) {
-            // The runtime projection as [sample][input][output] with zero padding.
+        // The runtime projection as [sample][input][output] with zero padding: it projects
+        // the compact query, and bounds the window kernels' distances from below.
+        {
             const NeighbourhoodPca& pca = level.runtimePca;
-            basis.assign(size_t(kCompactSamples) * DP * RP, 0.0f);
+            const int samples = int(offsets.size());
+            basis.assign(size_t(samples) * DP * RP, 0.0f);
             constant.assign(RP, 0.0f);
             for (int r = 0; r < pca.dims; ++r) {
                 double k = 0;
-                for (int o = 0; o < kCompactSamples; ++o)
+                for (int o = 0; o < samples; ++o)
                     for (int i = 0; i < pre.dims; ++i) {
                         const float b = pca.basis[size_t(r) * pca.inputSize() + o * pre.dims + i];
                         basis[(size_t(o) * DP + i) * RP + r] = b;
@@ -611,6 +694,8 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             }
             view.Bq = basis.data();
             view.cq = constant.data();
+        }
+        if (compact) {
             targetRuntime.assign(Nl * RP, 0.0f);
             parallelForRows(Hl, [&](int y0, int y1) {
                 for (int y = y0; y < y1; ++y)
@@ -635,6 +720,13 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                     (offsets[o].dy * h * pre.width + offsets[o].dx * h) * DP;
             view.windowOffsets = offsets.data();
             view.sourceOffsetFloats = sourceOffsetFloats.data();
+            float maxTexel2 = 0;
+            for (size_t i = 0; i < size_t(pre.width) * pre.height; ++i) {
+                float t = 0;
+                for (int d = 0; d < DP; ++d) t += view.E[i * DP + d] * view.E[i * DP + d];
+                maxTexel2 = std::max(maxTexel2, t);
+            }
+            view.windowNorm = std::sqrt(float(offsets.size()) * maxTexel2);
         }
 
         const CorrectFn correct = pickKernel(mode, DP, RP);

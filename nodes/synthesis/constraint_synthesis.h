@@ -24,7 +24,9 @@
 //     N_S (E_l read through S) and the target's neighbourhood N_T, which is the same minimiser as
 //     (1−g)‖N_S − N_E‖² + g‖N_T − N_E‖². Compact mode compares R-dimensional PCA projections of the
 //     5-sample neighbourhoods (LH06 runtime neighbourhoods); window modes compare the full
-//     w×w×D vectors (5×5 of 8-D = 200-D, the paper's configuration) with exact early termination.
+//     w×w×D vectors (5×5 of 8-D = 200-D, the paper's configuration) with exact early termination,
+//     after a lower bound from the runtime projections has ruled most candidates out (the
+//     result is the same as evaluating every candidate).
 // Everything wraps on both tori, so the coordinate map tiles.
 #include <cstdint>
 #include <memory>
@@ -47,7 +49,10 @@ enum class SynthesisNeighbourhood {
 struct SynthesisPrecomputeParams {
     SynthesisNeighbourhood neighbourhood = SynthesisNeighbourhood::Compact;
     int k = 4;             // k-coherence set size, the texel itself included
-    int runtimeDims = 8;   // PCA dimensions of the runtime neighbourhoods (also the k-NN metric)
+    // PCA dimensions of the runtime neighbourhoods: the k-NN metric, the compact kernel's
+    // distance and the window kernels' lower bound; 0: 8 for Compact, 16 for the windows
+    // (a tighter bound: a third of the full 200-D evaluations of 8).
+    int runtimeDims = 0;
     int maxLevels = 0;     // stack levels; 0: coarsest spacing ≤ min(W, H) / 4
     int guidanceBins = 16;     // bins per leading appearance dimension (3 dimensions)
     int guidanceEntries = 2;   // source texels per bin
@@ -100,6 +105,9 @@ struct SynthesisParams {
     uint64_t seed = 0;
     int correctionPasses = 2;  // per level
     int levels = 0;            // 0: all the source stack allows and the target size supports
+    // Window modes: evaluate every candidate in full instead of ruling candidates out by their
+    // lower bound first. Same result, slower: the reference the tests compare against.
+    bool exhaustive = false;
 };
 
 struct SynthesisResult {

@@ -217,6 +217,33 @@ private slots:
         }
     }
 
+    void boundPruningMatchesTheExhaustiveScan() {
+        // The window kernels rule candidates out by a lower bound from the runtime projection;
+        // the result must be the plain scan's (least distance, first on ties), also for loose
+        // bounds (few runtime dimensions) and for sources with plateaus (many exact ties).
+        for (bool plateaus : {false, true})
+            for (auto mode : {SynthesisNeighbourhood::Window3, SynthesisNeighbourhood::Window5})
+                for (int dims : {2, 8, 16}) {
+                    Image source = bumpyField(48, 48, 1), target = bumpyField(48, 48, 4);
+                    if (plateaus)
+                        for (Image* img : {&source, &target})
+                            for (float& v : img->pixels()) v = std::min(v, 0.6f);
+                    ConstraintSynthesisOptions o = options(mode);
+                    o.precompute.runtimeDims = dims;
+                    const SynthesisSource s = buildSynthesisSource(simpleFeatures(source), o);
+                    const Image t = projectNeighbourhoods(s.appearance, simpleFeatures(target));
+                    const SynthesisResult pruned = synthesize(s.precompute, t, o.synthesis);
+                    o.synthesis.exhaustive = true;
+                    const SynthesisResult full = synthesize(s.precompute, t, o.synthesis);
+                    QVERIFY2(pruned.coords.uPlane() == full.coords.uPlane() &&
+                                 pruned.coords.vPlane() == full.coords.vPlane(),
+                             qPrintable(QString("plateaus %1, window %2, %3 dims")
+                                            .arg(plateaus)
+                                            .arg(mode == SynthesisNeighbourhood::Window3 ? 3 : 5)
+                                            .arg(dims)));
+                }
+    }
+
     void seamIsNoWorseThanInterior() {
         // Unconstrained synthesis: only coherence holds the texture together, so a seam that
         // the algorithm did not treat as interior would show as incoherent pairs there.
