@@ -36,6 +36,36 @@ inline v4 squaredDistance4(const float* a, const float* b) {
     return acc;
 }
 
+// Eight lanes: one AVX instruction where the caller is compiled for AVX2 (target_clones), two
+// SSE ones otherwise. Lane-wise the same arithmetic as two v4 halves, so results do not depend
+// on which clone runs (no FMA: the clones are plain "avx2").
+// (Passing v8 by value between functions of different targets would change the ABI; the
+// helpers are always inlined, so no such call exists: -Wpsabi is silenced for this file.)
+#pragma GCC diagnostic ignored "-Wpsabi"
+typedef float v8 __attribute__((vector_size(32)));
+
+[[gnu::always_inline]] inline v8 load8(const float* p) {
+    v8 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+[[gnu::always_inline]] inline void store8(float* p, v8 v) { std::memcpy(p, &v, sizeof v); }
+[[gnu::always_inline]] inline v4 lowHalf(v8 v) { return v4{v[0], v[1], v[2], v[3]}; }
+[[gnu::always_inline]] inline v4 highHalf(v8 v) { return v4{v[4], v[5], v[6], v[7]}; }
+
+// squaredDistance4 for N a multiple of 8, bit-identical to it: lanes i and i + 4 of each
+// 8-float block land in lane i, in the same order.
+template <int N>
+inline v4 squaredDistance8(const float* a, const float* b) {
+    v4 acc = {0, 0, 0, 0};
+    for (int i = 0; i < N; i += 8) {
+        const v8 t = load8(a + i) - load8(b + i);
+        const v8 t2 = t * t;
+        acc = (acc + lowHalf(t2)) + highHalf(t2);
+    }
+    return acc;
+}
+
 // ---- packed source coordinates: v << 16 | u (sources are at most 65535 texels wide)
 
 inline uint32_t pack(int u, int v) { return uint32_t(v) << 16 | uint32_t(u); }
@@ -69,10 +99,12 @@ uint64_t splitmix(uint64_t z) {
 std::vector<float> interleave(const Image& img, int padded) {
     const size_t N = img.pixelCount();
     std::vector<float> out(N * padded, 0.0f);
-    for (int c = 0; c < img.channelCount(); ++c) {
-        const float* src = img.channel(c);
-        for (size_t i = 0; i < N; ++i) out[i * padded + c] = src[i];
-    }
+    parallelFor(0, int64_t(N), 8192, [&](int64_t i0, int64_t i1) {
+        for (int c = 0; c < img.channelCount(); ++c) {
+            const float* src = img.channel(c);
+            for (int64_t i = i0; i < i1; ++i) out[size_t(i) * padded + c] = src[i];
+        }
+    });
     return out;
 }
 
@@ -111,18 +143,20 @@ std::vector<float> coarsenStack(const std::vector<float>& finer, int W, int H, i
 std::vector<float> coarsenPyramid(const std::vector<float>& finer, int fw, int fh, int cw,
                                   int ch, int padded) {
     std::vector<float> out(size_t(cw) * ch * padded);
-    for (int y = 0; y < ch; ++y) {
-        const int y0 = (2 * y) % fh, y1 = (2 * y + 1) % fh;
-        for (int x = 0; x < cw; ++x) {
-            const int x0 = (2 * x) % fw, x1 = (2 * x + 1) % fw;
-            const float* a = &finer[(size_t(y0) * fw + x0) * padded];
-            const float* b = &finer[(size_t(y0) * fw + x1) * padded];
-            const float* c = &finer[(size_t(y1) * fw + x0) * padded];
-            const float* d = &finer[(size_t(y1) * fw + x1) * padded];
-            float* o = &out[(size_t(y) * cw + x) * padded];
-            for (int i = 0; i < padded; ++i) o[i] = ((a[i] + b[i]) + (c[i] + d[i])) * 0.25f;
+    parallelForRows(ch, [&](int ya, int yb) {
+        for (int y = ya; y < yb; ++y) {
+            const int y0 = (2 * y) % fh, y1 = (2 * y + 1) % fh;
+            for (int x = 0; x < cw; ++x) {
+                const int x0 = (2 * x) % fw, x1 = (2 * x + 1) % fw;
+                const float* a = &finer[(size_t(y0) * fw + x0) * padded];
+                const float* b = &finer[(size_t(y0) * fw + x1) * padded];
+                const float* c = &finer[(size_t(y1) * fw + x0) * padded];
+                const float* d = &finer[(size_t(y1) * fw + x1) * padded];
+                float* o = &out[(size_t(y) * cw + x) * padded];
+                for (int i = 0; i < padded; ++i) o[i] = ((a[i] + b[i]) + (c[i] + d[i])) * 0.25f;
+            }
         }
-    }
+    }, nullptr, 16);
     return out;
 }
 
@@ -221,22 +255,24 @@ constexpr int kCompactDy[kCompactSamples] = {0, -1, -1, 1, 1};
 
 // Runtime projection of the 5 compact samples (each DP floats) → RP floats.
 template <int DP, int RP>
-inline void projectCompact(const LevelView& L, const float* const* samples, float* out) {
-    v4 acc[RP / 4];
-    for (int r = 0; r < RP / 4; ++r) acc[r] = -load4(L.cq + 4 * r);
+[[gnu::always_inline]] inline void projectCompact(const LevelView& L,
+                                                  const float* const* samples, float* out) {
+    v8 acc[RP / 8];
+    for (int r = 0; r < RP / 8; ++r) acc[r] = -load8(L.cq + 8 * r);
     for (int o = 0; o < kCompactSamples; ++o) {
         const float* b = L.Bq + size_t(o) * DP * RP;
         const float* e = samples[o];
         for (int i = 0; i < DP; ++i) {
             const float ei = e[i];
-            for (int r = 0; r < RP / 4; ++r) acc[r] += load4(b + i * RP + 4 * r) * ei;
+            for (int r = 0; r < RP / 8; ++r) acc[r] += load8(b + i * RP + 8 * r) * ei;
         }
     }
-    for (int r = 0; r < RP / 4; ++r) store4(out + 4 * r, acc[r]);
+    for (int r = 0; r < RP / 8; ++r) store8(out + 8 * r, acc[r]);
 }
 
 template <int DP, int RP>
-uint32_t correctCompact(const LevelView& L, const uint32_t* S, int x, int y) {
+[[gnu::always_inline]] inline uint32_t correctCompact(const LevelView& L, const uint32_t* S,
+                                                      int x, int y) {
     const int W = L.Wl;
     const int xm = x ? x - 1 : W - 1, xp = x + 1 < W ? x + 1 : 0;
     const int ym = y ? y - 1 : L.Hl - 1, yp = y + 1 < L.Hl ? y + 1 : 0;
@@ -280,7 +316,7 @@ uint32_t correctCompact(const LevelView& L, const uint32_t* S, int x, int y) {
     float best = INFINITY;
     uint32_t bestCoord = nb[0];
     auto evaluate = [&](uint32_t c, float factor) {
-        const float d = hsum(squaredDistance4<RP>(q, L.R + size_t(L.src.index(c)) * RP)) * factor;
+        const float d = hsum(squaredDistance8<RP>(q, L.R + size_t(L.src.index(c)) * RP)) * factor;
         if (d < best) {
             best = d;
             bestCoord = c;
@@ -433,19 +469,50 @@ uint32_t correctWindow(const LevelView& L, const uint32_t* S, int x, int y) {
     return coord[bestIndex];
 }
 
-using CorrectFn = uint32_t (*)(const LevelView&, const uint32_t*, int, int);
+// The compact runtime vectors of target rows y0..y1 (the target's own neighbourhoods).
+template <int DP, int RP>
+__attribute__((target_clones("avx2", "default"))) void projectTargetRows(const LevelView& L,
+                                                                         float* out, int y0,
+                                                                         int y1) {
+    for (int y = y0; y < y1; ++y)
+        for (int x = 0; x < L.Wl; ++x) {
+            const float* samples[kCompactSamples];
+            for (int o = 0; o < kCompactSamples; ++o)
+                samples[o] = L.T + (size_t(wrapIndex(y + kCompactDy[o], L.Hl)) * L.Wl +
+                                    wrapIndex(x + kCompactDx[o], L.Wl)) * DP;
+            projectCompact<DP, RP>(L, samples, out + (size_t(y) * L.Wl + x) * RP);
+        }
+}
 
-CorrectFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP) {
+// One row of a sub-lattice: texels x0, x0 + step, … of row y, from S into out.
+using CorrectRowFn = void (*)(const LevelView&, const uint32_t* S, uint32_t* out, int y, int x0,
+                              int step);
+
+template <int DP, int RP>
+__attribute__((target_clones("avx2", "default"))) void correctCompactRow(const LevelView& L, const uint32_t* S, uint32_t* out, int y, int x0,
+                       int step) {
+    const int W = L.Wl;
+    for (int x = x0; x < W; x += step) out[size_t(y) * W + x] = correctCompact<DP, RP>(L, S, x, y);
+}
+
+template <uint32_t (*Correct)(const LevelView&, const uint32_t*, int, int)>
+void correctRow(const LevelView& L, const uint32_t* S, uint32_t* out, int y, int x0, int step) {
+    for (int x = x0; x < L.Wl; x += step) out[size_t(y) * L.Wl + x] = Correct(L, S, x, y);
+}
+
+CorrectRowFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP) {
     switch (mode) {
         case SynthesisNeighbourhood::Compact:
-            if (DP == 8) return RP == 8 ? correctCompact<8, 8> : correctCompact<8, 16>;
-            return RP == 8 ? correctCompact<16, 8> : correctCompact<16, 16>;
+            if (DP == 8) return RP == 8 ? correctCompactRow<8, 8> : correctCompactRow<8, 16>;
+            return RP == 8 ? correctCompactRow<16, 8> : correctCompactRow<16, 16>;
         case SynthesisNeighbourhood::Window3:
-            if (DP == 8) return RP == 8 ? correctWindow<8, 3, 8> : correctWindow<8, 3, 16>;
-            return RP == 8 ? correctWindow<16, 3, 8> : correctWindow<16, 3, 16>;
+            if (DP == 8)
+                return RP == 8 ? correctRow<correctWindow<8, 3, 8>> : correctRow<correctWindow<8, 3, 16>>;
+            return RP == 8 ? correctRow<correctWindow<16, 3, 8>> : correctRow<correctWindow<16, 3, 16>>;
         case SynthesisNeighbourhood::Window5:
-            if (DP == 8) return RP == 8 ? correctWindow<8, 5, 8> : correctWindow<8, 5, 16>;
-            return RP == 8 ? correctWindow<16, 5, 8> : correctWindow<16, 5, 16>;
+            if (DP == 8)
+                return RP == 8 ? correctRow<correctWindow<8, 5, 8>> : correctRow<correctWindow<8, 5, 16>>;
+            return RP == 8 ? correctRow<correctWindow<16, 5, 8>> : correctRow<correctWindow<16, 5, 16>>;
     }
     return nullptr;
 }
@@ -671,8 +738,10 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
 
         // Guidance bins of the target texels, by their leading appearance components.
         bins.resize(Nl);
-        for (size_t i = 0; i < Nl; ++i)
-            bins[i] = guidanceBinOf(level, pre.params.guidanceBins, view.T + i * DP);
+        parallelFor(0, int64_t(Nl), 4096, [&](int64_t i0, int64_t i1) {
+            for (int64_t i = i0; i < i1; ++i)
+                bins[size_t(i)] = guidanceBinOf(level, pre.params.guidanceBins, view.T + i * DP);
+        });
         view.bin = bins.data();
 
         // The runtime projection as [sample][input][output] with zero padding: it projects
@@ -697,20 +766,10 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         }
         if (compact) {
             targetRuntime.assign(Nl * RP, 0.0f);
+            const auto project = DP == 8 ? (RP == 8 ? projectTargetRows<8, 8> : projectTargetRows<8, 16>)
+                                         : (RP == 8 ? projectTargetRows<16, 8> : projectTargetRows<16, 16>);
             parallelForRows(Hl, [&](int y0, int y1) {
-                for (int y = y0; y < y1; ++y)
-                    for (int x = 0; x < Wl; ++x) {
-                        const float* samples[kCompactSamples];
-                        for (int o = 0; o < kCompactSamples; ++o)
-                            samples[o] = view.T + (size_t(wrapIndex(y + kCompactDy[o], Hl)) * Wl +
-                                                   wrapIndex(x + kCompactDx[o], Wl)) * DP;
-                        const int RPc = RP;
-                        float* out = targetRuntime.data() + (size_t(y) * Wl + x) * RPc;
-                        if (DP == 8 && RP == 8) projectCompact<8, 8>(view, samples, out);
-                        else if (DP == 8) projectCompact<8, 16>(view, samples, out);
-                        else if (RP == 8) projectCompact<16, 8>(view, samples, out);
-                        else projectCompact<16, 16>(view, samples, out);
-                    }
+                project(view, targetRuntime.data(), y0, y1);
             }, cancel, 16);
             view.Tq = targetRuntime.data();
         } else {
@@ -729,7 +788,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             view.windowNorm = std::sqrt(float(offsets.size()) * maxTexel2);
         }
 
-        const CorrectFn correct = pickKernel(mode, DP, RP);
+        const CorrectRowFn correctRowOf = pickKernel(mode, DP, RP);
         // In place is safe when the sub-lattice divides the torus: then no texel reads another
         // texel of its own sub-lattice. Otherwise results go through a staging buffer.
         const bool inPlace = Wl % lattice == 0 && Hl % lattice == 0;
@@ -740,14 +799,12 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                 if (sx >= Wl || sy >= Hl) continue;
                 const int rows = (Hl - sy + lattice - 1) / lattice;
                 const int texelsPerRow = (Wl - sx + lattice - 1) / lattice;
-                const int grain = std::max(1, 2048 / std::max(1, texelsPerRow));
+                // ~512 texels per task: coarse levels too are shared between the threads.
+                const int grain = std::max(1, 512 / std::max(1, texelsPerRow));
                 uint32_t* out = inPlace ? current.data() : staged.data();
                 parallelFor(0, rows, grain, [&](int64_t r0, int64_t r1) {
-                    for (int64_t r = r0; r < r1; ++r) {
-                        const int y = sy + int(r) * lattice;
-                        for (int x = sx; x < Wl; x += lattice)
-                            out[size_t(y) * Wl + x] = correct(view, current.data(), x, y);
-                    }
+                    for (int64_t r = r0; r < r1; ++r)
+                        correctRowOf(view, current.data(), out, sy + int(r) * lattice, sx, lattice);
                 }, cancel);
                 if (!inPlace)
                     for (int y = sy; y < Hl; y += lattice)
@@ -764,18 +821,20 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                            Image::single(Wt, Ht, "error"), levelCount};
     const float* E0 = pre.levels[0].appearance.data();
     const float* T0 = targetLevels_[0].data();
-    for (int y = 0; y < Ht; ++y)
-        for (int x = 0; x < Wt; ++x) {
-            const size_t i = size_t(y) * Wt + x;
-            const uint32_t c = coarser[i];
-            result.coords.u(x, y) = float(coordU(c));
-            result.coords.v(x, y) = float(coordV(c));
-            const float* e = E0 + size_t(src.index(c)) * DP;
-            const float* t = T0 + i * DP;
-            float s = 0;
-            for (int d = 0; d < pre.dims; ++d) s += (t[d] - e[d]) * (t[d] - e[d]);
-            result.guidanceError.at(x, y) = std::sqrt(s);
-        }
+    parallelForRows(Ht, [&](int y0, int y1) {
+        for (int y = y0; y < y1; ++y)
+            for (int x = 0; x < Wt; ++x) {
+                const size_t i = size_t(y) * Wt + x;
+                const uint32_t c = coarser[i];
+                result.coords.u(x, y) = float(coordU(c));
+                result.coords.v(x, y) = float(coordV(c));
+                const float* e = E0 + size_t(src.index(c)) * DP;
+                const float* t = T0 + i * DP;
+                float s = 0;
+                for (int d = 0; d < pre.dims; ++d) s += (t[d] - e[d]) * (t[d] - e[d]);
+                result.guidanceError.at(x, y) = std::sqrt(s);
+            }
+    }, cancel, 16);
     return result;
 }
 
