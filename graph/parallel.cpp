@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -14,6 +15,31 @@ namespace mg {
 namespace {
 
 thread_local bool tInsideParallel = false;
+
+// How long a thread stays awake for the next event before it blocks: waking a sleeping thread
+// costs 5–15 µs on the target VMs, as much as many whole jobs (sub-passes, row bands) take.
+constexpr std::chrono::microseconds kSpinTime{50};
+
+inline void cpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#elif defined(__aarch64__)
+    asm volatile("yield");
+#endif
+}
+
+// Spins until done() or kSpinTime has passed; returns done().
+template <typename Done>
+bool spinUntil(Done done) {
+    const auto until = std::chrono::steady_clock::now() + kSpinTime;
+    for (;;) {
+        for (int i = 0; i < 16; ++i) {
+            if (done()) return true;
+            cpuRelax();
+        }
+        if (std::chrono::steady_clock::now() >= until) return done();
+    }
+}
 
 struct Job {
     const std::function<void(int64_t, int64_t)>* body;
@@ -80,12 +106,17 @@ public:
         {
             std::lock_guard lock(mutex_);
             job->maxHelpers = threadCount_ - 1;
-            if (job->maxHelpers > 0) queue_.push_back(job);
+            if (job->maxHelpers > 0) {
+                queue_.push_back(job);
+                queued_.fetch_add(1, std::memory_order_relaxed);
+            }
         }
         cv_.notify_all();
         tInsideParallel = true;
         job->work();
         tInsideParallel = false;
+        // The helpers usually finish within microseconds: wait for them awake first.
+        if (spinUntil([&] { return job->chunksDone.load() == job->chunkCount; })) return;
         std::unique_lock lock(job->doneMutex);
         job->doneCv.wait(lock, [&] { return job->chunksDone.load() == job->chunkCount; });
     }
@@ -106,6 +137,13 @@ private:
         tInsideParallel = true;
         std::unique_lock lock(mutex_);
         for (;;) {
+            if (!stopping_ && queue_.empty()) {
+                // Jobs come in bursts (one per sub-pass, stage or row band): stay awake for
+                // the next one a little before sleeping.
+                lock.unlock();
+                spinUntil([&] { return queued_.load(std::memory_order_relaxed) != 0; });
+                lock.lock();
+            }
             cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
             if (stopping_) return;
             std::shared_ptr<Job> job = queue_.front();
@@ -113,7 +151,10 @@ private:
             // even though the pool may hold more workers from an earlier, larger setting.
             const int helper = job->helpers.fetch_add(1) + 1;
             const bool exhausted = job->nextChunk.load() >= job->chunkCount;
-            if (helper >= job->maxHelpers || exhausted) queue_.pop_front();
+            if (helper >= job->maxHelpers || exhausted) {
+                queue_.pop_front();
+                queued_.fetch_sub(1, std::memory_order_relaxed);
+            }
             if (helper > job->maxHelpers || exhausted) continue;
             lock.unlock();
             job->work();
@@ -124,6 +165,7 @@ private:
     std::mutex mutex_;
     std::condition_variable cv_;
     std::deque<std::shared_ptr<Job>> queue_;
+    std::atomic<int> queued_{0};  // queue_.size(), readable without the mutex (spinning)
     std::vector<std::thread> workers_;
     std::atomic<int> threadCount_{1};
     bool stopping_ = false;

@@ -338,7 +338,8 @@ template <int DP, int RP>
 // The winner is the one the plain scan in candidate order picks (least distance, first on
 // ties), so results are bit-identical to evaluating every candidate.
 template <int DP, int WIN, int RP>
-uint32_t correctWindow(const LevelView& L, const uint32_t* S, int x, int y) {
+[[gnu::always_inline]] inline uint32_t correctWindow(const LevelView& L, const uint32_t* S,
+                                                     int x, int y) {
     constexpr int n = WIN * WIN, reach = WIN / 2;
     constexpr int sources = 9;  // the 3×3 ring: the first 9 ring-sorted offsets
     constexpr int maxCandidates = sources * 64 + 16;  // k ≤ 64, guidance entries ≤ 16
@@ -373,10 +374,11 @@ uint32_t correctWindow(const LevelView& L, const uint32_t* S, int x, int y) {
         const uint32_t c = o < sources ? nb[o] : S[size_t(sy) * W + sx];
         const float* e = L.E + size_t(L.src.index(c)) * DP;
         const float* t = L.T + (size_t(sy) * W + sx) * DP;
-        for (int i = 0; i < DP; i += 4) {
-            const v4 v = load4(e + i) * ng + load4(t + i) * g;
-            store4(q[o] + i, v);
-            norm2 += v * v;
+        for (int i = 0; i < DP; i += 8) {
+            const v8 v = load8(e + i) * ng + load8(t + i) * g;
+            store8(q[o] + i, v);
+            const v8 v2 = v * v;
+            norm2 += lowHalf(v2) + highHalf(v2);
         }
     }
 
@@ -402,21 +404,21 @@ uint32_t correctWindow(const LevelView& L, const uint32_t* S, int x, int y) {
     // Lower bounds |P q − R_c|² (unweighted) and the first candidate to evaluate.
     float qr[RP];
     {
-        v4 acc[RP / 4];
-        for (int r = 0; r < RP / 4; ++r) acc[r] = -load4(L.cq + 4 * r);
+        v8 acc[RP / 8];
+        for (int r = 0; r < RP / 8; ++r) acc[r] = -load8(L.cq + 8 * r);
         for (int o = 0; o < n; ++o) {
             const float* b = L.Bq + size_t(o) * DP * RP;
             for (int i = 0; i < DP; ++i) {
                 const float qi = q[o][i];
-                for (int r = 0; r < RP / 4; ++r) acc[r] += load4(b + i * RP + 4 * r) * qi;
+                for (int r = 0; r < RP / 8; ++r) acc[r] += load8(b + i * RP + 8 * r) * qi;
             }
         }
-        for (int r = 0; r < RP / 4; ++r) store4(qr + 4 * r, acc[r]);
+        for (int r = 0; r < RP / 8; ++r) store8(qr + 8 * r, acc[r]);
     }
     float bound[maxCandidates];
     int first = 0;
     for (int c = 0; c < count; ++c) {
-        bound[c] = hsum(squaredDistance4<RP>(qr, L.R + size_t(L.src.index(coord[c])) * RP));
+        bound[c] = hsum(squaredDistance8<RP>(qr, L.R + size_t(L.src.index(coord[c])) * RP));
         if (bound[c] * factor[c] < bound[first] * factor[first]) first = c;
     }
     // Rounding: the bound and the distance are sums of terms as large as the vectors, so a
@@ -442,7 +444,7 @@ uint32_t correctWindow(const LevelView& L, const uint32_t* S, int x, int y) {
                 const int v = wrapIndex(cv + L.windowOffsets[o].dy * L.h, L.src.H);
                 e = L.E + (size_t(v) * L.src.W + u) * DP;
             }
-            acc += squaredDistance4<DP>(q[o], e);
+            acc += squaredDistance8<DP>(q[o], e);
             // Exact early termination: the partial sum only grows.
             if ((o & 3) == 3) {
                 const float partial = hsum(acc) * factor[c];
@@ -496,7 +498,7 @@ __attribute__((target_clones("avx2", "default"))) void correctCompactRow(const L
 }
 
 template <uint32_t (*Correct)(const LevelView&, const uint32_t*, int, int)>
-void correctRow(const LevelView& L, const uint32_t* S, uint32_t* out, int y, int x0, int step) {
+__attribute__((target_clones("avx2", "default"))) void correctRow(const LevelView& L, const uint32_t* S, uint32_t* out, int y, int x0, int step) {
     for (int x = x0; x < L.Wl; x += step) out[size_t(y) * L.Wl + x] = Correct(L, S, x, y);
 }
 
