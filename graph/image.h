@@ -16,6 +16,9 @@ inline int wrapIndex(int i, int n) {
     return r < 0 ? r + n : r;
 }
 
+// Wraps i into [0, n) for i in [-n, 2n) without a division (hot loops).
+inline int wrapNear(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
+
 class Image final : public Data {
 public:
     Image() = default;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "graph/cancel.h"
+#include "graph/image.h"  // wrapNear
 
 namespace mg {
 
@@ -39,9 +40,6 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
                               std::vector<float>& dist2, std::vector<int32_t>& owner,
                               const CancelToken* cancel = nullptr,
                               LineTransformScratch* scratch = nullptr);
-
-// Wraps i into [0, n) for i in [-n, 2n) without a division (hot loops).
-inline int wrapNear(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
 
 // Signed shortest offset from a to b on a ring of n: in [-n/2, n/2).
 inline int wrapOffset(int a, int b, int n) {

@@ -350,8 +350,8 @@ template <int DP, int WIN, int RP>
     uint32_t nb[sources], bases[sources];
     int baseCount = 0;
     for (int o = 0; o < sources; ++o) {
-        const int sx = wrapIndex(x + L.windowOffsets[o].dx, W);
-        const int sy = wrapIndex(y + L.windowOffsets[o].dy, L.Hl);
+        const int sx = wrapNear(x + L.windowOffsets[o].dx, W);  // levels are ≥ 2 texels
+        const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
         nb[o] = S[size_t(sy) * W + sx];
         const uint32_t base = L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
                                           -L.h * L.windowOffsets[o].dy);
@@ -369,8 +369,8 @@ template <int DP, int WIN, int RP>
     const float g = L.guidance, ng = 1.0f - g;
     v4 norm2 = {0, 0, 0, 0};
     for (int o = 0; o < n; ++o) {
-        const int sx = wrapIndex(x + L.windowOffsets[o].dx, W);
-        const int sy = wrapIndex(y + L.windowOffsets[o].dy, L.Hl);
+        const int sx = wrapNear(x + L.windowOffsets[o].dx, W);  // levels are ≥ 2 texels
+        const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
         const uint32_t c = o < sources ? nb[o] : S[size_t(sy) * W + sx];
         const float* e = L.E + size_t(L.src.index(c)) * DP;
         const float* t = L.T + (size_t(sy) * W + sx) * DP;
@@ -440,8 +440,8 @@ template <int DP, int WIN, int RP>
             if (interior) {
                 e = centre + L.sourceOffsetFloats[o];
             } else {
-                const int u = wrapIndex(cu + L.windowOffsets[o].dx * L.h, L.src.W);
-                const int v = wrapIndex(cv + L.windowOffsets[o].dy * L.h, L.src.H);
+                const int u = wrapNear(cu + L.windowOffsets[o].dx * L.h, L.src.W);  // 2h ≤ W/2
+                const int v = wrapNear(cv + L.windowOffsets[o].dy * L.h, L.src.H);
                 e = L.E + (size_t(v) * L.src.W + u) * DP;
             }
             acc += squaredDistance8<DP>(q[o], e);
@@ -480,8 +480,8 @@ __attribute__((target_clones("avx2", "default"))) void projectTargetRows(const L
         for (int x = 0; x < L.Wl; ++x) {
             const float* samples[kCompactSamples];
             for (int o = 0; o < kCompactSamples; ++o)
-                samples[o] = L.T + (size_t(wrapIndex(y + kCompactDy[o], L.Hl)) * L.Wl +
-                                    wrapIndex(x + kCompactDx[o], L.Wl)) * DP;
+                samples[o] = L.T + (size_t(wrapNear(y + kCompactDy[o], L.Hl)) * L.Wl +
+                                    wrapNear(x + kCompactDx[o], L.Wl)) * DP;
             projectCompact<DP, RP>(L, samples, out + (size_t(y) * L.Wl + x) * RP);
         }
 }
