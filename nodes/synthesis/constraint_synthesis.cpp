@@ -87,6 +87,7 @@ struct SourceTorus {
 };
 
 int paddedSize(int n) { return n <= 8 ? 8 : 16; }
+constexpr int kMaxRuntimeDims = 16;
 
 uint64_t splitmix(uint64_t z) {
     z += 0x9E3779B97F4A7C15ull;
@@ -566,8 +567,9 @@ void checkSource(const Image& app, const SynthesisPrecomputeParams& p) {
     if (app.width() < 4 || app.height() < 4)
         throw Error("synthesis: the source must be at least 4×4 texels");
     if (p.k < 1 || p.k > 64) throw Error("synthesis: k must be in 1..64");
-    if (p.runtimeDims < 0 || p.runtimeDims > 16)
-        throw Error("synthesis: runtime dimensions must be in 1..16 (0: automatic)");
+    if (p.runtimeDims < 1 || p.runtimeDims > kMaxRuntimeDims)
+        throw Error("synthesis: runtime dimensions must be in 1.." +
+                    std::to_string(kMaxRuntimeDims));
     if (p.guidanceBins < 1 || p.guidanceBins > 64)
         throw Error("synthesis: guidance bins must be in 1..64");
     if (p.guidanceEntries < 0 || p.guidanceEntries > 16)
@@ -611,11 +613,18 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
     rebuildDerivedLevelData(pre, sourceAppearance, cancel);
 
     const std::vector<Offset> offsets = synthesisNeighbourhoodOffsets(params.neighbourhood);
-    const int wantedDims = params.runtimeDims > 0 ? params.runtimeDims
-                           : params.neighbourhood == SynthesisNeighbourhood::Compact ? 8 : 16;
-    const int runtimeDims = std::min(wantedDims, int(offsets.size()) * pre.dims);
+    // The k-NN metric has runtimeDims axes; window modes keep twice as many (at most 16) for
+    // their lower bound, whose leading axes are the metric's (one PCA).
+    const int inputSize = int(offsets.size()) * pre.dims;
+    const int metricDims = std::min(params.runtimeDims, inputSize);
+    const int runtimeDims =
+        params.neighbourhood == SynthesisNeighbourhood::Compact
+            ? metricDims
+            : std::min({2 * params.runtimeDims, kMaxRuntimeDims, inputSize});
     pre.runtimePaddedDims = paddedSize(runtimeDims);
     const int W = pre.width, H = pre.height, RP = pre.runtimePaddedDims;
+    const int MP = paddedSize(metricDims);
+    std::vector<float> metric;
     for (int l = 0; l < levelCount; ++l) {
         SynthesisLevel& level = pre.levels[l];
         const Image planar = deinterleave(level.appearance, W, H, pre.dims, pre.paddedDims);
@@ -626,8 +635,15 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
         level.runtime = interleave(projected, RP);
         const int exclusion = std::clamp(level.spacing, 1, std::max(1, std::min(W, H) / 8));
         const int stride = std::max(1, level.spacing / 2);
-        const std::vector<int32_t> sets = computeKCoherence(level.runtime.data(), RP, W, H,
-                                                            params.k, exclusion, stride, cancel);
+        const float* metricVectors = level.runtime.data();
+        if (MP != RP) {
+            metric.assign(size_t(W) * H * MP, 0.0f);
+            for (size_t i = 0; i < size_t(W) * H; ++i)
+                std::copy_n(level.runtime.data() + i * RP, metricDims, metric.data() + i * MP);
+            metricVectors = metric.data();
+        }
+        const std::vector<int32_t> sets = computeKCoherence(metricVectors, MP, W, H, params.k,
+                                                            exclusion, stride, cancel);
         level.kCoherence.resize(sets.size());
         for (size_t i = 0; i < sets.size(); ++i)
             level.kCoherence[i] = pack(sets[i] % W, sets[i] / W);

@@ -49,10 +49,10 @@ enum class SynthesisNeighbourhood {
 struct SynthesisPrecomputeParams {
     SynthesisNeighbourhood neighbourhood = SynthesisNeighbourhood::Compact;
     int k = 4;             // k-coherence set size, the texel itself included
-    // PCA dimensions of the runtime neighbourhoods: the k-NN metric, the compact kernel's
-    // distance and the window kernels' lower bound; 0: 8 for Compact, 16 for the windows
-    // (a tighter bound: a third of the full 200-D evaluations of 8).
-    int runtimeDims = 0;
+    // PCA dimensions of the runtime neighbourhoods: the k-NN metric and the compact kernel's
+    // distance. Window modes store twice as many axes (at most 16) for their lower bound (a
+    // third of the full 200-D evaluations that 8 leave).
+    int runtimeDims = 8;
     int maxLevels = 0;     // stack levels; 0: coarsest spacing ≤ min(W, H) / 4
     int guidanceBins = 16;     // bins per leading appearance dimension (3 dimensions)
     int guidanceEntries = 2;   // source texels per bin

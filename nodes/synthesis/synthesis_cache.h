@@ -27,7 +27,7 @@ struct SynthesisSource {
 };
 
 // Bumped whenever the layout or the algorithms behind a cached source change.
-inline constexpr uint32_t kSynthesisCacheVersion = 1;
+inline constexpr uint32_t kSynthesisCacheVersion = 2;  // 2: window modes keep 2× runtime axes
 
 std::filesystem::path synthesisCacheDir();
 std::filesystem::path synthesisCachePath(uint64_t key);
