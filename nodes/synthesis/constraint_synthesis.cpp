@@ -271,6 +271,28 @@ template <int DP, int RP>
     for (int r = 0; r < RP / 8; ++r) store8(out + 8 * r, acc[r]);
 }
 
+// Adds `base` to the distinct candidate bases and prefetches its coherent set and runtime
+// vector (the kernels wait on scattered reads; addresses known early are fetched early).
+template <int RP>
+[[gnu::always_inline]] inline void addBase(const LevelView& L, uint32_t base, uint32_t* bases,
+                                           int& count) {
+    bool seen = false;
+    for (int i = 0; i < count; ++i) seen |= bases[i] == base;
+    if (seen) return;
+    bases[count++] = base;
+    __builtin_prefetch(L.K + size_t(L.src.index(base)) * L.k);
+    __builtin_prefetch(L.R + size_t(L.src.index(base)) * RP);
+}
+
+// The guidance candidates of target texel (x, y), their runtime vectors prefetched.
+template <int RP>
+[[gnu::always_inline]] inline const uint32_t* guidanceCandidates(const LevelView& L, int x,
+                                                                 int y) {
+    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * L.Wl + x]) * L.M;
+    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(L.src.index(guide[m])) * RP);
+    return guide;
+}
+
 template <int DP, int RP>
 [[gnu::always_inline]] inline uint32_t correctCompact(const LevelView& L, const uint32_t* S,
                                                       int x, int y) {
@@ -290,17 +312,10 @@ template <int DP, int RP>
     }
     uint32_t bases[kCompactSamples];
     int baseCount = 0;
-    for (int o = 0; o < kCompactSamples; ++o) {
-        const uint32_t base = L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o]);
-        bool seen = false;
-        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
-        if (seen) continue;
-        bases[baseCount++] = base;
-        __builtin_prefetch(L.K + size_t(L.src.index(base)) * L.k);
-        __builtin_prefetch(L.R + size_t(L.src.index(base)) * RP);
-    }
-    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * W + x]) * L.M;
-    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(L.src.index(guide[m])) * RP);
+    for (int o = 0; o < kCompactSamples; ++o)
+        addBase<RP>(L, L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o]), bases,
+                    baseCount);
+    const uint32_t* guide = guidanceCandidates<RP>(L, x, y);
 
     float q[RP];
     projectCompact<DP, RP>(L, samples, q);
@@ -354,17 +369,11 @@ template <int DP, int WIN, int RP>
         const int sx = wrapNear(x + L.windowOffsets[o].dx, W);  // levels are ≥ 2 texels
         const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
         nb[o] = S[size_t(sy) * W + sx];
-        const uint32_t base = L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
-                                          -L.h * L.windowOffsets[o].dy);
-        bool seen = false;
-        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
-        if (seen) continue;
-        bases[baseCount++] = base;
-        __builtin_prefetch(L.K + size_t(L.src.index(base)) * L.k);
-        __builtin_prefetch(L.R + size_t(L.src.index(base)) * RP);
+        addBase<RP>(L, L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
+                                   -L.h * L.windowOffsets[o].dy),
+                    bases, baseCount);
     }
-    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * W + x]) * L.M;
-    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(L.src.index(guide[m])) * RP);
+    const uint32_t* guide = guidanceCandidates<RP>(L, x, y);
 
     float q[n][DP];
     const float g = L.guidance, ng = 1.0f - g;
