@@ -1,5 +1,6 @@
 // Constraint synthesis: valid coordinates, self-reproduction, guidance against unconstrained
-// synthesis, determinism across thread counts, tiling (wrap seam vs interior), the disk cache
+// synthesis, determinism across thread counts, the window kernels' bound pruning against the
+// exhaustive scan, tiling (wrap seam vs interior), the disk cache
 // (round trip, corrupted files rejected and rebuilt), the node (outputs, cancellation leaves no
 // cache entry) and the synthesized BTF view.
 #include <QTemporaryDir>
