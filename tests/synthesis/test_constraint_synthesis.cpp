@@ -284,6 +284,26 @@ private slots:
         QVERIFY(runs == 6 && interiorCoherent > 0.2);
     }
 
+    void windowSourceRoundTripsWithItsBoundAxes() {
+        // Window modes store twice the metric's runtime axes (for the lower bound): the cache
+        // file keeps them, and a loaded source synthesizes exactly what the built one does.
+        const Fixture f = makeFixture(SynthesisNeighbourhood::Window5, 32);
+        QCOMPARE(f.source.precompute.runtimePaddedDims, 16);
+        QCOMPARE(f.source.precompute.levels[0].runtimePca.dims, 16);
+        const std::string bytes = serializeSynthesisSource(f.source, 77);
+        const auto loaded = deserializeSynthesisSource(bytes, 77);
+        QVERIFY(loaded.has_value());
+        for (size_t l = 0; l < f.source.precompute.levels.size(); ++l) {
+            QVERIFY(loaded->precompute.levels[l].runtime == f.source.precompute.levels[l].runtime);
+            QVERIFY(loaded->precompute.levels[l].kCoherence ==
+                    f.source.precompute.levels[l].kCoherence);
+        }
+        const auto params = options(SynthesisNeighbourhood::Window5).synthesis;
+        const SynthesisResult a = synthesize(f.source.precompute, f.targetAppearance, params);
+        const SynthesisResult b = synthesize(loaded->precompute, f.targetAppearance, params);
+        QVERIFY(a.coords.uPlane() == b.coords.uPlane() && a.coords.vPlane() == b.coords.vPlane());
+    }
+
     void diskCacheRoundTripAndCorruption() {
         clearSynthesisMemoryCache();
         const Image height = bumpyField(32, 32, 5);
