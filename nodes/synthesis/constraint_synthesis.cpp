@@ -7,6 +7,7 @@
 #include <string>
 
 #include "graph/error.h"
+#include "graph/lanes8.h"
 #include "graph/parallel.h"
 #include "nodes/synthesis/k_coherence.h"
 
@@ -36,22 +37,11 @@ inline v4 squaredDistance4(const float* a, const float* b) {
     return acc;
 }
 
-// Eight lanes: one AVX instruction where the caller is compiled for AVX2 (target_clones), two
-// SSE ones otherwise. Lane-wise the same arithmetic as two v4 halves, so results do not depend
-// on which clone runs (no FMA: the clones are plain "avx2").
-// (Passing v8 by value between functions of different targets would change the ABI; the
-// helpers are always inlined, so no such call exists: -Wpsabi is silenced for this file.)
-#pragma GCC diagnostic ignored "-Wpsabi"
-typedef float v8 __attribute__((vector_size(32)));
-
-[[gnu::always_inline]] inline v8 load8(const float* p) {
-    v8 v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-}
-[[gnu::always_inline]] inline void store8(float* p, v8 v) { std::memcpy(p, &v, sizeof v); }
-[[gnu::always_inline]] inline v4 lowHalf(v8 v) { return v4{v[0], v[1], v[2], v[3]}; }
-[[gnu::always_inline]] inline v4 highHalf(v8 v) { return v4{v[4], v[5], v[6], v[7]}; }
+// Eight lanes (graph/lanes8.h): one AVX instruction where the caller is compiled for AVX2
+// (target_clones), two SSE ones otherwise. Lane-wise the same arithmetic as two v4 halves, so
+// results do not depend on which clone runs (no FMA: the clones are plain "avx2").
+inline v4 lowHalf(const Floats8& v) { return v4{v[0], v[1], v[2], v[3]}; }
+inline v4 highHalf(const Floats8& v) { return v4{v[4], v[5], v[6], v[7]}; }
 
 // squaredDistance4 for N a multiple of 8, bit-identical to it: lanes i and i + 4 of each
 // 8-float block land in lane i, in the same order.
@@ -59,8 +49,11 @@ template <int N>
 inline v4 squaredDistance8(const float* a, const float* b) {
     v4 acc = {0, 0, 0, 0};
     for (int i = 0; i < N; i += 8) {
-        const v8 t = load8(a + i) - load8(b + i);
-        const v8 t2 = t * t;
+        Floats8 ai, bi;
+        loadLanes(ai, a + i);
+        loadLanes(bi, b + i);
+        const Floats8 t = ai - bi;
+        const Floats8 t2 = t * t;
         acc = (acc + lowHalf(t2)) + highHalf(t2);
     }
     return acc;
@@ -254,21 +247,29 @@ constexpr int kCompactSamples = 5;
 constexpr int kCompactDx[kCompactSamples] = {0, -1, 1, -1, 1};
 constexpr int kCompactDy[kCompactSamples] = {0, -1, -1, 1, 1};
 
-// Runtime projection of the 5 compact samples (each DP floats) → RP floats.
+// Runtime projection (the folded basis L.Bq, [o][i][r], and constant L.cq) of `count` samples
+// of DP floats each → RP floats: the compact neighbourhood, or a window query.
 template <int DP, int RP>
-[[gnu::always_inline]] inline void projectCompact(const LevelView& L,
-                                                  const float* const* samples, float* out) {
-    v8 acc[RP / 8];
-    for (int r = 0; r < RP / 8; ++r) acc[r] = -load8(L.cq + 8 * r);
-    for (int o = 0; o < kCompactSamples; ++o) {
+[[gnu::always_inline]] inline void projectRuntime(const LevelView& L, const float* const* samples,
+                                                  int count, float* out) {
+    Floats8 acc[RP / 8];
+    for (int r = 0; r < RP / 8; ++r) {
+        loadLanes(acc[r], L.cq + 8 * r);
+        acc[r] = -acc[r];
+    }
+    for (int o = 0; o < count; ++o) {
         const float* b = L.Bq + size_t(o) * DP * RP;
         const float* e = samples[o];
         for (int i = 0; i < DP; ++i) {
             const float ei = e[i];
-            for (int r = 0; r < RP / 8; ++r) acc[r] += load8(b + i * RP + 8 * r) * ei;
+            for (int r = 0; r < RP / 8; ++r) {
+                Floats8 column;
+                loadLanes(column, b + i * RP + 8 * r);
+                acc[r] += column * ei;
+            }
         }
     }
-    for (int r = 0; r < RP / 8; ++r) store8(out + 8 * r, acc[r]);
+    for (int r = 0; r < RP / 8; ++r) storeLanes(out + 8 * r, acc[r]);
 }
 
 // Adds `base` to the distinct candidate bases and prefetches its coherent set and runtime
@@ -318,7 +319,7 @@ template <int DP, int RP>
     const uint32_t* guide = guidanceCandidates<RP>(L, x, y);
 
     float q[RP];
-    projectCompact<DP, RP>(L, samples, q);
+    projectRuntime<DP, RP>(L, samples, kCompactSamples, q);
     const float* tq = L.Tq + (size_t(y) * W + x) * RP;
     const float g = L.guidance, ng = 1.0f - g;
     for (int r = 0; r < RP; ++r) q[r] = ng * q[r] + g * tq[r];
@@ -385,9 +386,12 @@ template <int DP, int WIN, int RP>
         const float* e = L.E + size_t(L.src.index(c)) * DP;
         const float* t = L.T + (size_t(sy) * W + sx) * DP;
         for (int i = 0; i < DP; i += 8) {
-            const v8 v = load8(e + i) * ng + load8(t + i) * g;
-            store8(q[o] + i, v);
-            const v8 v2 = v * v;
+            Floats8 ei, ti;
+            loadLanes(ei, e + i);
+            loadLanes(ti, t + i);
+            const Floats8 v = ei * ng + ti * g;
+            storeLanes(q[o] + i, v);
+            const Floats8 v2 = v * v;
             norm2 += lowHalf(v2) + highHalf(v2);
         }
     }
@@ -414,16 +418,9 @@ template <int DP, int WIN, int RP>
     // Lower bounds |P q − R_c|² (unweighted) and the first candidate to evaluate.
     float qr[RP];
     {
-        v8 acc[RP / 8];
-        for (int r = 0; r < RP / 8; ++r) acc[r] = -load8(L.cq + 8 * r);
-        for (int o = 0; o < n; ++o) {
-            const float* b = L.Bq + size_t(o) * DP * RP;
-            for (int i = 0; i < DP; ++i) {
-                const float qi = q[o][i];
-                for (int r = 0; r < RP / 8; ++r) acc[r] += load8(b + i * RP + 8 * r) * qi;
-            }
-        }
-        for (int r = 0; r < RP / 8; ++r) store8(qr + 8 * r, acc[r]);
+        const float* rows[n];
+        for (int o = 0; o < n; ++o) rows[o] = q[o];
+        projectRuntime<DP, RP>(L, rows, n, qr);
     }
     float bound[maxCandidates];
     int first = 0;
@@ -438,7 +435,8 @@ template <int DP, int WIN, int RP>
     const int margin = reach * L.h;
     float best = INFINITY;
     int bestIndex = -1;
-    // Distance of candidate c, or +∞ once it provably cannot win.
+    // Candidate c's cost, made the best if it is less (or equal and earlier in scan order);
+    // given up once its partial sum shows it cannot be.
     auto evaluate = [&](int c) {
         const int cu = coordU(coord[c]), cv = coordV(coord[c]);
         const bool interior = cu >= margin && cu + margin < L.src.W && cv >= margin &&
@@ -483,16 +481,16 @@ template <int DP, int WIN, int RP>
 
 // The compact runtime vectors of target rows y0..y1 (the target's own neighbourhoods).
 template <int DP, int RP>
-__attribute__((target_clones("avx2", "default"))) void projectTargetRows(const LevelView& L,
-                                                                         float* out, int y0,
-                                                                         int y1) {
+__attribute__((target_clones("avx2", "default"))) void projectTargetRows(
+    const LevelView& L, float* out, int y0, int y1) {
     for (int y = y0; y < y1; ++y)
         for (int x = 0; x < L.Wl; ++x) {
             const float* samples[kCompactSamples];
             for (int o = 0; o < kCompactSamples; ++o)
                 samples[o] = L.T + (size_t(wrapNear(y + kCompactDy[o], L.Hl)) * L.Wl +
                                     wrapNear(x + kCompactDx[o], L.Wl)) * DP;
-            projectCompact<DP, RP>(L, samples, out + (size_t(y) * L.Wl + x) * RP);
+            projectRuntime<DP, RP>(L, samples, kCompactSamples,
+                                   out + (size_t(y) * L.Wl + x) * RP);
         }
 }
 
@@ -500,33 +498,26 @@ __attribute__((target_clones("avx2", "default"))) void projectTargetRows(const L
 using CorrectRowFn = void (*)(const LevelView&, const uint32_t* S, uint32_t* out, int y, int x0,
                               int step);
 
-template <int DP, int RP>
-__attribute__((target_clones("avx2", "default"))) void correctCompactRow(const LevelView& L, const uint32_t* S, uint32_t* out, int y, int x0,
-                       int step) {
-    const int W = L.Wl;
-    for (int x = x0; x < W; x += step) out[size_t(y) * W + x] = correctCompact<DP, RP>(L, S, x, y);
-}
-
+// The kernels are inlined here, so each is compiled for AVX2 and for baseline x86-64.
 template <uint32_t (*Correct)(const LevelView&, const uint32_t*, int, int)>
-__attribute__((target_clones("avx2", "default"))) void correctRow(const LevelView& L, const uint32_t* S, uint32_t* out, int y, int x0, int step) {
+__attribute__((target_clones("avx2", "default"))) void correctRow(
+    const LevelView& L, const uint32_t* S, uint32_t* out, int y, int x0, int step) {
     for (int x = x0; x < L.Wl; x += step) out[size_t(y) * L.Wl + x] = Correct(L, S, x, y);
 }
 
-CorrectRowFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP) {
+template <int DP, int RP>
+CorrectRowFn kernelFor(SynthesisNeighbourhood mode) {
     switch (mode) {
-        case SynthesisNeighbourhood::Compact:
-            if (DP == 8) return RP == 8 ? correctCompactRow<8, 8> : correctCompactRow<8, 16>;
-            return RP == 8 ? correctCompactRow<16, 8> : correctCompactRow<16, 16>;
-        case SynthesisNeighbourhood::Window3:
-            if (DP == 8)
-                return RP == 8 ? correctRow<correctWindow<8, 3, 8>> : correctRow<correctWindow<8, 3, 16>>;
-            return RP == 8 ? correctRow<correctWindow<16, 3, 8>> : correctRow<correctWindow<16, 3, 16>>;
-        case SynthesisNeighbourhood::Window5:
-            if (DP == 8)
-                return RP == 8 ? correctRow<correctWindow<8, 5, 8>> : correctRow<correctWindow<8, 5, 16>>;
-            return RP == 8 ? correctRow<correctWindow<16, 5, 8>> : correctRow<correctWindow<16, 5, 16>>;
+        case SynthesisNeighbourhood::Compact: return correctRow<correctCompact<DP, RP>>;
+        case SynthesisNeighbourhood::Window3: return correctRow<correctWindow<DP, 3, RP>>;
+        case SynthesisNeighbourhood::Window5: return correctRow<correctWindow<DP, 5, RP>>;
     }
     return nullptr;
+}
+
+CorrectRowFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP) {
+    if (DP == 8) return RP == 8 ? kernelFor<8, 8>(mode) : kernelFor<8, 16>(mode);
+    return RP == 8 ? kernelFor<16, 8>(mode) : kernelFor<16, 16>(mode);
 }
 
 // Window offsets sorted by ring (Chebyshev radius), raster order within a ring: the centre and
@@ -603,6 +594,14 @@ void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppear
                                   : coarsenStack(pre.levels[l - 1].appearance, W, H,
                                                  level.spacing / 2, pre.paddedDims);
         buildGuidanceTable(level, pre);
+        float maxNorm2 = 0;
+        for (size_t i = 0; i < level.appearance.size(); i += pre.paddedDims) {
+            const float* e = level.appearance.data() + i;
+            float t = 0;
+            for (int d = 0; d < pre.paddedDims; ++d) t += e[d] * e[d];
+            maxNorm2 = std::max(maxNorm2, t);
+        }
+        level.maxTexelNorm = std::sqrt(maxNorm2);
         if (cancel) cancel->checkCancelled();
     }
 }
@@ -793,8 +792,9 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         }
         if (compact) {
             targetRuntime.assign(Nl * RP, 0.0f);
-            const auto project = DP == 8 ? (RP == 8 ? projectTargetRows<8, 8> : projectTargetRows<8, 16>)
-                                         : (RP == 8 ? projectTargetRows<16, 8> : projectTargetRows<16, 16>);
+            const auto project =
+                DP == 8 ? (RP == 8 ? projectTargetRows<8, 8> : projectTargetRows<8, 16>)
+                        : (RP == 8 ? projectTargetRows<16, 8> : projectTargetRows<16, 16>);
             parallelForRows(Hl, [&](int y0, int y1) {
                 project(view, targetRuntime.data(), y0, y1);
             }, cancel, 16);
@@ -806,13 +806,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                     (offsets[o].dy * h * pre.width + offsets[o].dx * h) * DP;
             view.windowOffsets = offsets.data();
             view.sourceOffsetFloats = sourceOffsetFloats.data();
-            float maxTexel2 = 0;
-            for (size_t i = 0; i < size_t(pre.width) * pre.height; ++i) {
-                float t = 0;
-                for (int d = 0; d < DP; ++d) t += view.E[i * DP + d] * view.E[i * DP + d];
-                maxTexel2 = std::max(maxTexel2, t);
-            }
-            view.windowNorm = std::sqrt(float(offsets.size()) * maxTexel2);
+            view.windowNorm = std::sqrt(float(offsets.size())) * level.maxTexelNorm;
         }
 
         const CorrectRowFn correctRowOf = pickKernel(mode, DP, RP);

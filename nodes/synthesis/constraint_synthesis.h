@@ -70,6 +70,7 @@ struct SynthesisLevel {
     int guidanceDims = 0;
     float binLow[3] = {}, binScale[3] = {};
     std::vector<uint32_t> guidanceTable;  // bins^guidanceDims × guidanceEntries packed coords
+    float maxTexelNorm = 0;  // largest |E_l(u)|: scales the window kernels' rounding slack
 };
 
 struct SynthesisPrecompute {
@@ -93,8 +94,9 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
                                         const CancelToken* cancel = nullptr,
                                         const ProgressFn& progress = {});
 
-// Recomputes what precomputeSynthesis derives cheaply (the box stack and the guidance bins) into
-// levels whose runtimePca, runtime and kCoherence are already filled (after a disk-cache load).
+// Recomputes what precomputeSynthesis derives cheaply (the box stack, the guidance bins and the
+// largest texel norm) into levels whose runtimePca, runtime and kCoherence are already filled
+// (after a disk-cache load).
 void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppearance,
                              const CancelToken* cancel = nullptr);
 
