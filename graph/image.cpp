@@ -5,16 +5,32 @@
 
 namespace mg {
 
-Image::Image(int width, int height, std::vector<std::string> channelNames, float fill)
-    : width_(width), height_(height), names_(std::move(channelNames)) {
+namespace {
+void checkShape(int width, int height, const std::vector<std::string>& names) {
     if (width <= 0 || height <= 0)
         throw Error("image size must be positive, got " + std::to_string(width) + "x" +
                     std::to_string(height));
     if (width > 65536 || height > 65536)
         throw Error("image size " + std::to_string(width) + "x" + std::to_string(height) +
                     " exceeds the 65536 limit");
-    if (names_.empty()) throw Error("an image needs at least one channel");
+    if (names.empty()) throw Error("an image needs at least one channel");
+}
+}  // namespace
+
+Image::Image(int width, int height, std::vector<std::string> channelNames, float fill)
+    : width_(width), height_(height), names_(std::move(channelNames)) {
+    checkShape(width, height, names_);
     pixels_.assign(size_t(width) * size_t(height) * names_.size(), fill);
+}
+
+Image Image::uninitialised(int width, int height, std::vector<std::string> channelNames) {
+    checkShape(width, height, channelNames);
+    Image img;
+    img.width_ = width;
+    img.height_ = height;
+    img.names_ = std::move(channelNames);
+    img.pixels_.resize(size_t(width) * size_t(height) * img.names_.size());
+    return img;
 }
 
 Image Image::single(int width, int height, const std::string& name, float fill) {

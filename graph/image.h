@@ -3,12 +3,36 @@
 // A heightfield is a 1-channel image ("height"), a density a 1-channel image in [0,1],
 // features a 29-channel image. Addressing helpers wrap around: textures are tileable.
 #include <cmath>
+#include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "data.h"
 
 namespace mg {
+
+// Pixel storage: a std::vector whose resize() leaves new floats uninitialised (default-
+// initialisation), so an image that a pass writes completely is not first filled with zeros
+// (a 1024² output is 4 MB of stores). Every other operation is std::vector's.
+template <typename T>
+struct DefaultInitAllocator : std::allocator<T> {
+    template <typename U>
+    struct rebind {
+        using other = DefaultInitAllocator<U>;
+    };
+    using std::allocator<T>::allocator;
+    template <typename U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <typename U, typename... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+using PixelBuffer = std::vector<float, DefaultInitAllocator<float>>;
 
 // Wraps an integer coordinate into [0, n).
 inline int wrapIndex(int i, int n) {
@@ -26,6 +50,8 @@ public:
     // Convenience: a 1-channel image named `name`.
     static Image single(int width, int height, const std::string& name = "height",
                         float fill = 0.0f);
+    // An image whose pixels are left uninitialised: for outputs that a pass writes in full.
+    static Image uninitialised(int width, int height, std::vector<std::string> channelNames);
 
     PortType portType() const override { return PortType::Image; }
     size_t memoryBytes() const override { return sizeof(*this) + pixels_.size() * sizeof(float); }
@@ -55,8 +81,8 @@ public:
     // are NOT assumed: sample (x, y) hits pixel (x, y) exactly), wrapping at the edges.
     float sampleWrapped(float x, float y, int c = 0) const;
 
-    std::vector<float>& pixels() { return pixels_; }
-    const std::vector<float>& pixels() const { return pixels_; }
+    PixelBuffer& pixels() { return pixels_; }
+    const PixelBuffer& pixels() const { return pixels_; }
 
     bool sameShape(const Image& o) const {
         return width_ == o.width_ && height_ == o.height_ && names_.size() == o.names_.size();
@@ -72,7 +98,7 @@ private:
     }
     int width_ = 0, height_ = 0;
     std::vector<std::string> names_;
-    std::vector<float> pixels_;
+    PixelBuffer pixels_;
 };
 
 using ImagePtr = std::shared_ptr<const Image>;

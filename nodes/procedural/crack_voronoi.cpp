@@ -27,11 +27,22 @@ struct Segment {
     float lx, ly;       // midpoint relative to its site's bounding-box centre
 };
 
+// Eight segments of one site side by side (lanes), relative to the site's box centre: one
+// distance evaluation covers a whole polyline of up to eight segments. A site's last lane
+// group repeats its last segment, which leaves the minimum unchanged.
+struct SegmentLanes {
+    float lx[8], ly[8];  // midpoint relative to the box centre
+    float hx[8], hy[8];  // half the segment vector
+    float invHalfLen2[8];
+};
+
 struct SiteGeometry {
     int size = 0;  // texels per side of the torus
     float invSize = 0.0f;
     std::vector<Segment> segments;
     std::vector<int> firstSegment;  // per site, plus one end marker
+    std::vector<SegmentLanes> lanes;
+    std::vector<int> firstLanes;    // per site, plus one end marker: into `lanes`
     std::vector<float> cogX, cogY;  // centres of gravity (texels, in [0, size))
     // Per site: bounding-box centre (unwrapped, like the segments) and half extent plus a
     // texel: one wrap of the query point relative to the centre serves every segment.
@@ -61,19 +72,39 @@ inline float segmentDistance2(const Segment& seg, float vx, float vy) {
 // image (exact for segments shorter than half the tile, which any sane site is). When the
 // site's whole box lies within half a tile of the query point, the image nearest its centre is
 // the nearest for every segment, so the point is wrapped once instead of once per segment.
+// The same arithmetic as segmentDistance2, lane by lane, so the minimum is bit-identical.
+inline float distance2ToLanes(const SegmentLanes* first, const SegmentLanes* end, float cx,
+                              float cy) {
+    Floats8 best = Floats8{} + kInf;
+    for (const SegmentLanes* group = first; group != end; ++group) {
+        Floats8 lx, ly, hx, hy, inv;
+        loadLanes(lx, group->lx);
+        loadLanes(ly, group->ly);
+        loadLanes(hx, group->hx);
+        loadLanes(hy, group->hy);
+        loadLanes(inv, group->invHalfLen2);
+        const Floats8 vx = cx + lx, vy = cy + ly;
+        Floats8 t = -(vx * hx + vy * hy) * inv;
+        t = t < -1.0f ? -1.0f : t;
+        t = t > 1.0f ? 1.0f : t;
+        const Floats8 ex = vx + t * hx, ey = vy + t * hy;
+        const Floats8 e2 = ex * ex + ey * ey;
+        best = e2 < best ? e2 : best;
+    }
+    float m = best[0];
+    for (int i = 1; i < 8; ++i) m = std::min(m, best[i]);
+    return m;
+}
+
 inline float distance2ToSite(const SiteGeometry& g, int s, float px, float py) {
     float best = kInf;
     const float size = float(g.size), half = 0.5f * size;
     const float cx = wrapDelta(g.boxX[s] - px, size, g.invSize);
     const float cy = wrapDelta(g.boxY[s] - py, size, g.invSize);
     const int first = g.firstSegment[s], end = g.firstSegment[s + 1];
-    if (std::abs(cx) + g.reachX[s] < half && std::abs(cy) + g.reachY[s] < half) {
-        for (int k = first; k < end; ++k) {
-            const Segment& seg = g.segments[k];
-            best = std::min(best, segmentDistance2(seg, cx + seg.lx, cy + seg.ly));
-        }
-        return best;
-    }
+    if (std::abs(cx) + g.reachX[s] < half && std::abs(cy) + g.reachY[s] < half)
+        return distance2ToLanes(g.lanes.data() + g.firstLanes[s],
+                                g.lanes.data() + g.firstLanes[s + 1], cx, cy);
     for (int k = first; k < end; ++k) {
         const Segment& seg = g.segments[k];
         best = std::min(best, segmentDistance2(seg, wrapDelta(seg.mx - px, size, g.invSize),
@@ -149,6 +180,24 @@ SiteGeometry buildGeometry(const SiteSet& sites, int size, bool pointSites) {
             g.segments[k].ly = g.segments[k].my - cy;
         }
     }
+    g.firstLanes.reserve(size_t(siteCount) + 1);
+    for (int s = 0; s < siteCount; ++s) {
+        g.firstLanes.push_back(int(g.lanes.size()));
+        const int first = g.firstSegment[s], count = g.firstSegment[s + 1] - first;
+        for (int k0 = 0; k0 < count; k0 += 8) {
+            SegmentLanes group;
+            for (int i = 0; i < 8; ++i) {
+                const Segment& seg = g.segments[size_t(first + std::min(k0 + i, count - 1))];
+                group.lx[i] = seg.lx;
+                group.ly[i] = seg.ly;
+                group.hx[i] = seg.hx;
+                group.hy[i] = seg.hy;
+                group.invHalfLen2[i] = seg.invHalfLen2;
+            }
+            g.lanes.push_back(group);
+        }
+    }
+    g.firstLanes.push_back(int(g.lanes.size()));
     return g;
 }
 
@@ -203,7 +252,7 @@ SiteBuckets bucketSites(const SiteGeometry& g) {
 }
 
 // The candidates of the block centred at (cx, cy), ascending; `found` is scratch.
-void blockCandidates(const SiteGeometry& g, const SiteBuckets& b, float cx, float cy,
+__attribute__((target_clones("avx2", "default"))) void blockCandidates(const SiteGeometry& g, const SiteBuckets& b, float cx, float cy,
                      std::vector<std::pair<int, float>>& found, std::vector<int>& candidates) {
     const float size = float(g.size);
     float upper = kInf;  // U
@@ -350,6 +399,8 @@ struct Crossing {
     float rx, ry;  // position relative to the owning texel's centre
     float depthFactor;
     float strength;  // min(weight) of the two sites: 1 for a "full" crack
+    int32_t x;       // the owning texel's column (its row is the list's)
+    bool down;       // on the texel's down edge (else its right edge)
 };
 // Within this distance (texels) the distance is taken to the border polyline through the
 // samples; beyond it the nearest sample is as good (error below gap² / 8d ≈ 0.1 texel).
@@ -357,9 +408,10 @@ constexpr float kPolylineRefineDistance = 3.0f;
 
 // The border inside one square of four texel centres (marching squares): the segment between
 // its two samples, or with three or four samples (a junction) the segments from each sample
-// to their mean. Full segments (strength 1) are kept per square, relative to the square's
-// top-left texel centre, ready for the point–segment distance; weak ones in absolute texel
-// coordinates for weakCracks.
+// to their mean. Full segments (strength 1) are kept per sample: those of the two squares
+// that share its edge, relative to each square's top-left texel centre, ready for the
+// point–segment distance; weak ones per square row in absolute texel coordinates for
+// weakCracks.
 struct BorderSegment {
     float ax, ay, ex, ey;  // start and start → end
     float invLength2;      // 1 / |e|², 0 for a point
@@ -369,18 +421,28 @@ struct WeakSegment {
     float ax, ay, bx, by;  // texel-centre coordinates
     float depthFactor, strength;
 };
-struct BorderPolyline {
-    std::vector<std::vector<BorderSegment>> rows;  // full segments per square row
-    std::vector<int32_t> first;                    // per square: index into its row's list
-    std::vector<uint8_t> count;                    // per square: 0..4 full segments
-    std::vector<std::vector<WeakSegment>> weakRows;
+// One sample (crossing) with what the distance pass needs of it, found from the texel that
+// owns it in one load.
+struct SampleRecord {
+    const BorderSegment* segments;  // of its first square, then of its second
+    int32_t x, y;                   // the owning texel
+    float depthFactor;
+    uint8_t firstCount, secondCount;  // 0..4 full segments each
 };
+struct SampleBorders {
+    std::vector<std::vector<BorderSegment>> rows;  // per texel row of the samples
+    std::vector<SampleRecord> records;             // every crossing, rows concatenated
+    std::vector<int32_t> rowStart;                 // per row, plus one end marker
+    // Per texel: the record of its full crossing on the right / down edge (written only
+    // where there is one: the transforms' owners).
+    std::vector<int32_t> rightSample, downSample;
+};
+using WeakBorder = std::vector<std::vector<WeakSegment>>;  // per square row
 
 struct CrossingTable {
     std::vector<std::vector<Crossing>> rows;  // per texel row
     std::vector<int32_t> right, down;         // per texel: index into its row's list, or −1
     std::vector<float> rightOffset, downOffset;  // per texel: edge parameter in [0,1], or NaN
-    std::vector<float> rightFactor, downFactor;  // per texel: depth factor of a full crossing
 };
 
 // f = d_A / w_A − d_B / w_B: negative on A's side of their border.
@@ -401,7 +463,7 @@ float crackDepthFactor(float centreDistance, float meanSpacing, float depthVaria
 namespace {
 
 // f0, f1: the border function at p and p + e.
-Crossing makeCrossing(const SiteGeometry& g, int a, int b, float px, float py, float ex, float ey,
+__attribute__((target_clones("avx2", "default"))) Crossing makeCrossing(const SiteGeometry& g, int a, int b, float px, float py, float ex, float ey,
                       float f0, float f1, float meanSpacing, float depthVariation) {
     // Regula falsi on f = d_A − d_B along the edge p → p + e (f(p) ≤ 0 ≤ f(p + e)).
     float lo = 0.0f, hi = 1.0f;
@@ -447,8 +509,6 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label,
     table.down.resize(count);
     table.rightOffset.resize(count);
     table.downOffset.resize(count);
-    table.rightFactor.resize(count);
-    table.downFactor.resize(count);
     parallelForRows(
         n,
         [&](int y0, int y1) {
@@ -472,10 +532,9 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label,
                         table.right[texel] = int32_t(list.size());
                         list.push_back(makeCrossing(g, a, right, px, py, 1.0f, 0.0f, f0, f1,
                                                     meanSpacing, depthVariation));
-                        if (list.back().strength == 1.0f) {
-                            table.rightOffset[texel] = list.back().rx;
-                            table.rightFactor[texel] = list.back().depthFactor;
-                        }
+                        list.back().x = x;
+                        list.back().down = false;
+                        if (list.back().strength == 1.0f) table.rightOffset[texel] = list.back().rx;
                     }
                     if (down != a) {
                         const int y1 = wrapNear(y + 1, n);
@@ -484,10 +543,9 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label,
                         table.down[texel] = int32_t(list.size());
                         list.push_back(makeCrossing(g, a, down, px, py, 0.0f, 1.0f, f0, f1,
                                                     meanSpacing, depthVariation));
-                        if (list.back().strength == 1.0f) {
-                            table.downOffset[texel] = list.back().ry;
-                            table.downFactor[texel] = list.back().depthFactor;
-                        }
+                        list.back().x = x;
+                        list.back().down = true;
+                        if (list.back().strength == 1.0f) table.downOffset[texel] = list.back().ry;
                     }
                 }
             }
@@ -495,65 +553,117 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label,
         cancel);
 }
 
-void buildBorderPolyline(int n, const CrossingTable& table, BorderPolyline& border,
-                         const CancelToken* cancel) {
-    border.rows.resize(n);
-    border.weakRows.resize(n);
-    for (auto& row : border.rows) row.clear();
-    for (auto& row : border.weakRows) row.clear();
-    border.first.resize(size_t(n) * n);  // every square is written below
-    border.count.resize(size_t(n) * n);
+// The segments of square (x, y) (top-left texel centre (x, y)) as
+// emit(ax, ay, bx, by, depth factor, strength), relative to that centre.
+template <typename Emit>
+inline void squareSegments(int n, const CrossingTable& table, int x, int y, Emit&& emit) {
+    const int x2 = x + 1 < n ? x + 1 : 0, y2 = wrapNear(y + 1, n);
+    const size_t tl = size_t(y) * n + x, tr = size_t(y) * n + x2;
+    const size_t bl = size_t(y2) * n + x;
+    float px[4], py[4], pf[4], ps[4];
+    int k = 0;
+    auto add = [&](const std::vector<Crossing>& row, int32_t index, float ox, float oy) {
+        if (index < 0) return;
+        const Crossing& c = row[index];
+        px[k] = ox + c.rx;
+        py[k] = oy + c.ry;
+        ps[k] = c.strength;
+        pf[k++] = c.depthFactor;
+    };
+    add(table.rows[y], table.right[tl], 0.0f, 0.0f);   // top edge
+    add(table.rows[y], table.down[tr], 1.0f, 0.0f);    // right edge
+    add(table.rows[y2], table.right[bl], 0.0f, 1.0f);  // bottom edge
+    add(table.rows[y], table.down[tl], 0.0f, 0.0f);    // left edge
+    if (k == 2) {
+        emit(px[0], py[0], px[1], py[1], 0.5f * (pf[0] + pf[1]), std::min(ps[0], ps[1]));
+    } else if (k > 2) {
+        float jx = 0.0f, jy = 0.0f;
+        for (int i = 0; i < k; ++i) jx += px[i], jy += py[i];
+        jx /= float(k);
+        jy /= float(k);
+        for (int i = 0; i < k; ++i) emit(px[i], py[i], jx, jy, pf[i], ps[i]);
+    }
+}
+
+// The squares that share a sample's edge: a right edge is the top of square (0, 0) and the
+// bottom of (0, −1), a down edge the left of (0, 0) and the right of (−1, 0).
+inline void sampleSquare(bool down, int side, int& i, int& j) {
+    i = down ? -side : 0;
+    j = down ? 0 : -side;
+}
+
+void buildSampleBorders(int n, const CrossingTable& table, SampleBorders& borders,
+                        const CancelToken* cancel) {
+    borders.rows.resize(n);
+    borders.rowStart.resize(size_t(n) + 1);
+    borders.rowStart[0] = 0;
+    for (int y = 0; y < n; ++y)
+        borders.rowStart[y + 1] = borders.rowStart[y] + int32_t(table.rows[y].size());
+    borders.records.resize(size_t(borders.rowStart[n]));
+    borders.rightSample.resize(size_t(n) * n);
+    borders.downSample.resize(size_t(n) * n);
+    parallelForRows(
+        n,
+        [&](int y0, int y1) {
+            std::vector<uint32_t> first;  // per record of the row: its first segment
+            for (int y = y0; y < y1; ++y) {
+                std::vector<BorderSegment>& list = borders.rows[y];
+                list.clear();
+                first.clear();
+                SampleRecord* records = borders.records.data() + borders.rowStart[y];
+                for (size_t k = 0; k < table.rows[y].size(); ++k) {
+                    const Crossing& c = table.rows[y][k];
+                    SampleRecord& r = records[k];
+                    r.x = c.x;
+                    r.y = y;
+                    r.depthFactor = c.depthFactor;
+                    r.firstCount = r.secondCount = 0;
+                    first.push_back(uint32_t(list.size()));  // the list may still grow
+                    if (c.strength != 1.0f) continue;
+                    (c.down ? borders.downSample : borders.rightSample)[size_t(y) * n + c.x] =
+                        borders.rowStart[y] + int32_t(k);
+                    for (int side = 0; side < 2; ++side) {
+                        int i, j;
+                        sampleSquare(c.down, side, i, j);
+                        uint8_t& count = side == 0 ? r.firstCount : r.secondCount;
+                        squareSegments(n, table, wrapNear(c.x + i, n), wrapNear(y + j, n),
+                                       [&](float ax, float ay, float bx, float by, float factor,
+                                           float strength) {
+                            if (strength != 1.0f) return;
+                            const float ex = bx - ax, ey = by - ay;
+                            const float length2 = ex * ex + ey * ey;
+                            list.push_back({ax, ay, ex, ey,
+                                            length2 > 0.0f ? 1.0f / length2 : 0.0f, factor});
+                            ++count;
+                        });
+                    }
+                }
+                for (size_t k = 0; k < table.rows[y].size(); ++k)
+                    records[k].segments = list.data() + first[k];
+            }
+        },
+        cancel);
+}
+
+// The weak crossings' segments (absolute texel-centre coordinates), per square row.
+void buildWeakBorder(int n, const CrossingTable& table, WeakBorder& weak,
+                     const CancelToken* cancel) {
+    weak.resize(n);
     parallelForRows(
         n,
         [&](int y0, int y1) {
             for (int y = y0; y < y1; ++y) {
-                const int y2 = wrapNear(y + 1, n);
-                std::vector<BorderSegment>& list = border.rows[y];
-                std::vector<WeakSegment>& weakList = border.weakRows[y];
+                std::vector<WeakSegment>& list = weak[y];
+                list.clear();
                 for (int x = 0; x < n; ++x) {
-                    const int x2 = x + 1 < n ? x + 1 : 0;
-                    const size_t tl = size_t(y) * n + x, tr = size_t(y) * n + x2;
-                    const size_t bl = size_t(y2) * n + x;
-                    float px[4], py[4], pf[4], ps[4];
-                    int k = 0;
-                    auto add = [&](const std::vector<Crossing>& row, int32_t index, float ox,
-                                   float oy) {
-                        if (index < 0) return;
-                        const Crossing& c = row[index];
-                        px[k] = ox + c.rx;
-                        py[k] = oy + c.ry;
-                        ps[k] = c.strength;
-                        pf[k++] = c.depthFactor;
-                    };
-                    add(table.rows[y], table.right[tl], 0.0f, 0.0f);   // top edge
-                    add(table.rows[y], table.down[tr], 1.0f, 0.0f);    // right edge
-                    add(table.rows[y2], table.right[bl], 0.0f, 1.0f);  // bottom edge
-                    add(table.rows[y], table.down[tl], 0.0f, 0.0f);    // left edge
-                    border.first[tl] = int32_t(list.size());
-                    auto segment = [&](float ax, float ay, float bx, float by, float factor,
+                    const float cx = float(x) + 0.5f, cy = float(y) + 0.5f;
+                    squareSegments(n, table, x, y,
+                                   [&](float ax, float ay, float bx, float by, float factor,
                                        float strength) {
-                        if (strength != 1.0f) {
-                            const float cx = float(x) + 0.5f, cy = float(y) + 0.5f;
-                            weakList.push_back({cx + ax, cy + ay, cx + bx, cy + by, factor,
-                                                strength});
-                            return;
-                        }
-                        const float ex = bx - ax, ey = by - ay;
-                        const float length2 = ex * ex + ey * ey;
-                        list.push_back({ax, ay, ex, ey, length2 > 0.0f ? 1.0f / length2 : 0.0f,
-                                        factor});
-                    };
-                    if (k == 2) {
-                        segment(px[0], py[0], px[1], py[1], 0.5f * (pf[0] + pf[1]),
-                                std::min(ps[0], ps[1]));
-                    } else if (k > 2) {
-                        float jx = 0.0f, jy = 0.0f;
-                        for (int i = 0; i < k; ++i) jx += px[i], jy += py[i];
-                        jx /= float(k);
-                        jy /= float(k);
-                        for (int i = 0; i < k; ++i) segment(px[i], py[i], jx, jy, pf[i], ps[i]);
-                    }
-                    border.count[tl] = uint8_t(list.size() - size_t(border.first[tl]));
+                        if (strength != 1.0f)
+                            list.push_back({cx + ax, cy + ay, cx + bx, cy + by, factor,
+                                            strength});
+                    });
                 }
             }
         },
@@ -568,18 +678,19 @@ struct BorderScratch {
     std::vector<float> d2Right, d2Down;
     std::vector<int32_t> ownerRight, ownerDown;
     LineTransformScratch transform;
-    BorderPolyline border;
+    SampleBorders samples;
 };
 
 void borderDistance(int n, const CrossingTable& table, std::vector<float>& distance,
                     std::vector<float>& depthFactor, BorderScratch& scratch,
                     const CancelToken* cancel) {
-    auto& [d2Right, d2Down, ownerRight, ownerDown, transform, border] = scratch;
+    auto& [d2Right, d2Down, ownerRight, ownerDown, transform, samples] = scratch;
     periodicNearestLinePoint(n, n, LineAxis::Rows, table.rightOffset.data(), d2Right, ownerRight,
                              cancel, &transform);
     periodicNearestLinePoint(n, n, LineAxis::Columns, table.downOffset.data(), d2Down, ownerDown,
                              cancel, &transform);
-    buildBorderPolyline(n, table, border, cancel);
+    buildSampleBorders(n, table, samples, cancel);
+
     distance.resize(size_t(n) * n);
     depthFactor.resize(size_t(n) * n);
     parallelForRows(
@@ -598,34 +709,35 @@ void borderDistance(int n, const CrossingTable& table, std::vector<float>& dista
                     }
                     const float nearest = std::min(right, down);
                     float best = nearest;
-                    float bestFactor = useRight ? table.rightFactor[s] : table.downFactor[s];
+                    const SampleRecord& sample =
+                        samples.records[size_t(useRight ? samples.rightSample[s]
+                                                        : samples.downSample[s])];
+                    float bestFactor = sample.depthFactor;
                     if (nearest < kPolylineRefineDistance * kPolylineRefineDistance) {
                         best = kInf;
-                        const int sx = s % n, sy = s / n;
-                        const int ox = wrapOffset(x, sx, n), oy = wrapOffset(y, sy, n);
-                        // The two squares that share the sample's edge hold the border
-                        // segments ending at it (the nearest point of the border lies on one
-                        // of them to within the tests' noise): a right edge is the top of
-                        // square (0, 0) and the bottom of (0, −1), a down edge the left of
-                        // (0, 0) and the right of (−1, 0).
+                        const int ox = wrapOffsetNear(x, sample.x, n);
+                        const int oy = wrapOffsetNear(y, sample.y, n);
+                        // The segments of the two squares that share the sample's edge: the
+                        // nearest point of the border lies on one of them to within the
+                        // tests' noise.
+                        const BorderSegment* seg = sample.segments;
                         for (int side = 0; side < 2; ++side) {
-                            const int i = useRight ? 0 : -side, j = useRight ? -side : 0;
-                            const int qy = wrapNear(sy + j, n);
-                            const size_t q = size_t(qy) * n + wrapNear(sx + i, n);
-                            const BorderSegment* seg = border.rows[qy].data() + border.first[q];
+                            int i, j;
+                            sampleSquare(!useRight, side, i, j);
                             // Texel centre relative to the square's origin.
                             const float px = -float(ox + i), py = -float(oy + j);
-                            for (int k = 0, count = border.count[q]; k < count; ++k) {
-                                const float wx = px - seg[k].ax, wy = py - seg[k].ay;
+                            const int count = side == 0 ? sample.firstCount : sample.secondCount;
+                            for (int k = 0; k < count; ++k, ++seg) {
+                                const float wx = px - seg->ax, wy = py - seg->ay;
                                 const float t = std::min(
-                                    std::max((wx * seg[k].ex + wy * seg[k].ey) * seg[k].invLength2,
+                                    std::max((wx * seg->ex + wy * seg->ey) * seg->invLength2,
                                              0.0f),
                                     1.0f);
-                                const float qx = wx - t * seg[k].ex, qz = wy - t * seg[k].ey;
+                                const float qx = wx - t * seg->ex, qz = wy - t * seg->ey;
                                 const float d2 = qx * qx + qz * qz;
                                 const bool closer = d2 < best;
                                 best = closer ? d2 : best;
-                                bestFactor = closer ? seg[k].depthFactor : bestFactor;
+                                bestFactor = closer ? seg->depthFactor : bestFactor;
                             }
                         }
                         best = std::min(best, nearest);
@@ -661,7 +773,7 @@ struct ProfileShape {
     }
 };
 
-void weakCracks(int n, const BorderPolyline& border, const ProfileShape& shape,
+void weakCracks(int n, const WeakBorder& border, const ProfileShape& shape,
                 std::vector<WeakTexel>& weak, const CancelToken* cancel) {
     struct Weak {
         float ax, ay, bx, by;            // absolute texel-centre coordinates
@@ -670,7 +782,7 @@ void weakCracks(int n, const BorderPolyline& border, const ProfileShape& shape,
     };
     const float tail = std::pow(30.0f / 0.69314718f, 1.0f / shape.kappa);  // P < e^−30 beyond
     std::vector<Weak> segments;
-    for (const std::vector<WeakSegment>& row : border.weakRows)
+    for (const std::vector<WeakSegment>& row : border)
         for (const WeakSegment& b : row) {
             const float f = std::max(0.0f, b.depthFactor);
             const float h = std::max(1e-3f, shape.halfWidth * std::sqrt(f));
@@ -795,6 +907,7 @@ struct CrackScratch {
     NearestTwo nearestTwo;
     CrossingTable crossings;
     BorderScratch border;
+    WeakBorder weakBorder;
     std::vector<float> distance, factor, blurTmp;
     std::vector<WeakTexel> weak;
 };
@@ -837,29 +950,30 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
     const float halfWidth = std::max(0.0f, params.crackWidth) * meanSpacing * 0.5f;  // h0
     const float domeRadius = 0.5f * meanSpacing;
 
-    // The outputs are fresh memory: first touching it (page faults) costs as much as a pass of
-    // the algorithm on the target VMs, so the five images are created concurrently.
+    // The profile pass below writes every texel of the five outputs, so they are not filled
+    // first (20 MB of stores at 1024²); without sites they are constant.
     CrackMaps maps;
-    {
-        Image* outputs[] = {&maps.height, &maps.cellId, &maps.crackDistance, &maps.crackMask,
-                            &maps.occlusion};
-        const char* names[] = {"height", "cell_id", "distance", "mask", "occlusion"};
-        const float fills[] = {0.0f, -1.0f, float(n), 0.0f, 1.0f};
-        parallelFor(0, 5, 1, [&](int64_t i0, int64_t i1) {
-            for (int64_t i = i0; i < i1; ++i) *outputs[i] = Image::single(n, n, names[i], fills[i]);
-        });
-    }
     if (siteCount == 0) {
-        std::fill_n(maps.height.channel(0), maps.height.pixelCount(), params.bulge * halfWidth);
+        maps.height = Image::single(n, n, "height", params.bulge * halfWidth);
+        maps.cellId = Image::single(n, n, "cell_id", -1.0f);
+        maps.crackDistance = Image::single(n, n, "distance", float(n));
+        maps.crackMask = Image::single(n, n, "mask", 0.0f);
+        maps.occlusion = Image::single(n, n, "occlusion", 1.0f);
         return maps;
     }
+    maps.height = Image::uninitialised(n, n, {"height"});
+    maps.cellId = Image::uninitialised(n, n, {"cell_id"});
+    maps.crackDistance = Image::uninitialised(n, n, {"distance"});
+    maps.crackMask = Image::uninitialised(n, n, {"mask"});
+    maps.occlusion = Image::uninitialised(n, n, {"occlusion"});
 
     std::unique_ptr<CrackScratch> scratch = scratchPool().acquire();
     struct Release {
         std::unique_ptr<CrackScratch>& s;
         ~Release() { scratchPool().release(std::move(s)); }
     } release{scratch};
-    auto& [label, nearestTwo, crossings, border, distance, factor, blurTmp, weak] = *scratch;
+    auto& [label, nearestTwo, crossings, border, weakBorder, distance, factor, blurTmp, weak] =
+        *scratch;
 
     // 1. Nearest (weighted) site per texel, exactly.
     nearestSites(g, label, nearestTwo, cancel);
@@ -876,9 +990,11 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
     const float tail = std::pow(30.0f / ln2, 1.0f / (gaussian ? 2.0f : kappa));
     const float depth = std::max(0.0f, params.depth);
     const bool anyWeak = g.weakCount > 0;
-    if (anyWeak)
-        weakCracks(n, border.border, {halfWidth, depth, params.bulge, domeRadius,
-                                         gaussian ? 2.0f : kappa}, weak, cancel);
+    if (anyWeak) {
+        buildWeakBorder(n, crossings, weakBorder, cancel);
+        weakCracks(n, weakBorder, {halfWidth, depth, params.bulge, domeRadius,
+                                   gaussian ? 2.0f : kappa}, weak, cancel);
+    }
     std::vector<float> siteIdValue(siteCount);
     for (int s = 0; s < siteCount; ++s) siteIdValue[s] = float(sites.sites()[g.siteIndex[s]].id);
     parallelForRows(

@@ -48,5 +48,12 @@ inline int wrapOffset(int a, int b, int n) {
     if (d >= n - n / 2) d -= n;
     return d;
 }
+// wrapOffset for a, b in [0, n), without a division (hot loops).
+inline int wrapOffsetNear(int a, int b, int n) {
+    int d = b - a;
+    d += d < -n / 2 ? n : 0;
+    d -= d >= n - n / 2 ? n : 0;
+    return d;
+}
 
 }  // namespace mg

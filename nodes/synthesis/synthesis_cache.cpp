@@ -26,8 +26,8 @@ public:
         static_assert(std::is_trivially_copyable_v<T>);
         bytes_.append(reinterpret_cast<const char*>(&v), sizeof v);
     }
-    template <typename T>
-    void putArray(const std::vector<T>& v) {
+    template <typename T, typename Allocator>
+    void putArray(const std::vector<T, Allocator>& v) {
         put<uint64_t>(v.size());
         bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
     }
@@ -220,7 +220,7 @@ std::optional<SynthesisSource> deserializeSynthesisSource(const std::string& byt
         const size_t N = size_t(W) * H;
         auto pixels = r.getArray<float>(N * C);
         if (pixels.size() != N * C) return std::nullopt;
-        s.sourceAppearance.pixels() = std::move(pixels);
+        s.sourceAppearance.pixels().assign(pixels.begin(), pixels.end());
 
         SynthesisPrecompute& p = s.precompute;
         p.width = r.get<int32_t>();

@@ -101,7 +101,7 @@ inline double maxAbsDiff(const mg::Image& a, const mg::Image& b) {
 inline mg::Image fromValues(int width, int height, const std::vector<float>& values,
                             const std::string& name = "height") {
     mg::Image img = mg::Image::single(width, height, name);
-    img.pixels() = values;
+    img.pixels().assign(values.begin(), values.end());
     return img;
 }
 
