@@ -383,10 +383,114 @@ void nearestPointOnLine(int n, const float* offset, float* distance, int32_t* ow
 // nearestPointOnLine for every column at once, row by row in strips of columns (no transpose,
 // branch-free lanes), writing squared distances; owners are texel indices. Same arithmetic as
 // nearestPointOnLine, so the same bits. Returns the largest distance (∞ for an empty column).
+constexpr Ints8 kLaneIndex = {0, 1, 2, 3, 4, 5, 6, 7};
+
+// One strip of nearestPointAlongColumns: columns x0 … x0 + n − 1 (n ≤ kStripWidth); returns
+// the largest distance in it.
+__attribute__((target_clones("avx2", "default"))) float nearestPointAlongColumnStrip(
+    int width, int height, int x0, int n, const float* offset, float* distance, int32_t* owner) {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    float largest[kStripWidth];
+    std::fill(largest, largest + n, 0.0f);
+    int32_t first[kStripWidth], last[kStripWidth];
+    float pos[kStripWidth];
+    int32_t who[kStripWidth];
+    std::fill(first, first + n, -1);
+    std::fill(last, last + n, -1);
+    // Each column's first and last point, scanning in from both ends only until
+    // every column of the strip has one (points are a few rows apart).
+    for (int y = 0, found = 0; y < height && found < n; ++y) {
+        const float* row = offset + size_t(y) * width + x0;
+        for (int i = 0; i < n; ++i)
+            if (first[i] < 0 && row[i] == row[i]) first[i] = y, ++found;  // not NaN
+    }
+    for (int y = height - 1, found = 0; y >= 0 && found < n; --y) {
+        const float* row = offset + size_t(y) * width + x0;
+        for (int i = 0; i < n; ++i)
+            if (last[i] < 0 && row[i] == row[i]) last[i] = y, ++found;
+    }
+    // Forward: the last point owned before row y (wrapping round from the end).
+    for (int i = 0; i < n; ++i) {
+        const int l = last[i];
+        pos[i] = l < 0 ? -kInf
+                       : float(l - height) + 0.5f + offset[size_t(l) * width + x0 + i];
+        who[i] = l < 0 ? -1 : int32_t(size_t(l) * width + x0 + i);
+    }
+    for (int y = 0; y < height; ++y) {
+        if (y > 0) {
+            const float* prev = offset + size_t(y - 1) * width + x0;
+            const float base = float(y - 1) + 0.5f;
+            const int32_t index = int32_t(size_t(y - 1) * width + x0);
+            for (int i = 0; i < n; ++i) {
+                const bool has = prev[i] == prev[i];
+                pos[i] = has ? base + prev[i] : pos[i];
+                who[i] = has ? index + i : who[i];
+            }
+        }
+        float* out = distance + size_t(y) * width + x0;
+        int32_t* outOwner = owner + size_t(y) * width + x0;
+        const float centre = float(y) + 0.5f;
+        for (int i = 0; i < n; ++i) {
+            out[i] = centre - pos[i];
+            outOwner[i] = who[i];
+        }
+    }
+    // Backward: the first point owned from row y on; keep whichever is nearer.
+    for (int i = 0; i < n; ++i) {
+        const int f = first[i];
+        pos[i] = f < 0 ? kInf
+                       : float(f + height) + 0.5f + offset[size_t(f) * width + x0 + i];
+        who[i] = f < 0 ? -1 : int32_t(size_t(f) * width + x0 + i);
+    }
+    for (int y = height - 1; y >= 0; --y) {
+        const float* row = offset + size_t(y) * width + x0;
+        float* out = distance + size_t(y) * width + x0;
+        int32_t* outOwner = owner + size_t(y) * width + x0;
+        const float centre = float(y) + 0.5f;
+        const int32_t index = int32_t(size_t(y) * width + x0);
+        int i = 0;
+        // Eight columns per instruction (the compiler cannot prove that the rows do not
+        // overlap the strip's state), then the same arithmetic column by column.
+        for (; i + 8 <= n; i += 8) {
+            Floats8 r, p, o, l;
+            Ints8 w, oo;
+            loadLanes(r, row + i);
+            loadLanes(p, pos + i);
+            loadLanes(o, out + i);
+            loadLanes(l, largest + i);
+            loadLanes(w, who + i);
+            loadLanes(oo, outOwner + i);
+            const Ints8 has = r == r;
+            p = has ? centre + r : p;
+            w = has ? index + i + kLaneIndex : w;
+            const Floats8 d = p - centre;
+            const Ints8 nearer = d < o;
+            const Floats8 best = nearer ? d : o;
+            l = best > l ? best : l;
+            storeLanes(pos + i, p);
+            storeLanes(who + i, w);
+            storeLanes(largest + i, l);
+            storeLanes(out + i, best * best);
+            storeLanes(outOwner + i, nearer ? w : oo);
+        }
+        for (; i < n; ++i) {
+            const bool has = row[i] == row[i];
+            pos[i] = has ? centre + row[i] : pos[i];
+            who[i] = has ? index + i : who[i];
+            const float d = pos[i] - centre;
+            const bool nearer = d < out[i];
+            const float best = nearer ? d : out[i];
+            largest[i] = best > largest[i] ? best : largest[i];
+            out[i] = best * best;
+            outOwner[i] = nearer ? who[i] : outOwner[i];
+        }
+    }
+    return *std::max_element(largest, largest + n);
+}
+
 float nearestPointAlongColumns(int width, int height, const float* offset, float* distance2,
                                int32_t* owner, const CancelToken* cancel) {
     float* distance = distance2;  // distances first, squared in the last sweep
-    constexpr float kInf = std::numeric_limits<float>::infinity();
     const int strips = (width + kStripWidth - 1) / kStripWidth;
     std::vector<float> stripMax(size_t(strips), 0.0f);
     parallelFor(
@@ -394,77 +498,8 @@ float nearestPointAlongColumns(int width, int height, const float* offset, float
         [&](int64_t s0, int64_t s1) {
             for (int64_t s = s0; s < s1; ++s) {
                 const int x0 = int(s) * kStripWidth, n = std::min(kStripWidth, width - x0);
-                float largest[kStripWidth];
-                std::fill(largest, largest + n, 0.0f);
-                int32_t first[kStripWidth], last[kStripWidth];
-                float pos[kStripWidth];
-                int32_t who[kStripWidth];
-                std::fill(first, first + n, -1);
-                std::fill(last, last + n, -1);
-                // Each column's first and last point, scanning in from both ends only until
-                // every column of the strip has one (points are a few rows apart).
-                for (int y = 0, found = 0; y < height && found < n; ++y) {
-                    const float* row = offset + size_t(y) * width + x0;
-                    for (int i = 0; i < n; ++i)
-                        if (first[i] < 0 && row[i] == row[i]) first[i] = y, ++found;  // not NaN
-                }
-                for (int y = height - 1, found = 0; y >= 0 && found < n; --y) {
-                    const float* row = offset + size_t(y) * width + x0;
-                    for (int i = 0; i < n; ++i)
-                        if (last[i] < 0 && row[i] == row[i]) last[i] = y, ++found;
-                }
-                // Forward: the last point owned before row y (wrapping round from the end).
-                for (int i = 0; i < n; ++i) {
-                    const int l = last[i];
-                    pos[i] = l < 0 ? -kInf
-                                   : float(l - height) + 0.5f + offset[size_t(l) * width + x0 + i];
-                    who[i] = l < 0 ? -1 : int32_t(size_t(l) * width + x0 + i);
-                }
-                for (int y = 0; y < height; ++y) {
-                    if (y > 0) {
-                        const float* prev = offset + size_t(y - 1) * width + x0;
-                        const float base = float(y - 1) + 0.5f;
-                        const int32_t index = int32_t(size_t(y - 1) * width + x0);
-                        for (int i = 0; i < n; ++i) {
-                            const bool has = prev[i] == prev[i];
-                            pos[i] = has ? base + prev[i] : pos[i];
-                            who[i] = has ? index + i : who[i];
-                        }
-                    }
-                    float* out = distance + size_t(y) * width + x0;
-                    int32_t* outOwner = owner + size_t(y) * width + x0;
-                    const float centre = float(y) + 0.5f;
-                    for (int i = 0; i < n; ++i) {
-                        out[i] = centre - pos[i];
-                        outOwner[i] = who[i];
-                    }
-                }
-                // Backward: the first point owned from row y on; keep whichever is nearer.
-                for (int i = 0; i < n; ++i) {
-                    const int f = first[i];
-                    pos[i] = f < 0 ? kInf
-                                   : float(f + height) + 0.5f + offset[size_t(f) * width + x0 + i];
-                    who[i] = f < 0 ? -1 : int32_t(size_t(f) * width + x0 + i);
-                }
-                for (int y = height - 1; y >= 0; --y) {
-                    const float* row = offset + size_t(y) * width + x0;
-                    float* out = distance + size_t(y) * width + x0;
-                    int32_t* outOwner = owner + size_t(y) * width + x0;
-                    const float centre = float(y) + 0.5f;
-                    const int32_t index = int32_t(size_t(y) * width + x0);
-                    for (int i = 0; i < n; ++i) {
-                        const bool has = row[i] == row[i];
-                        pos[i] = has ? centre + row[i] : pos[i];
-                        who[i] = has ? index + i : who[i];
-                        const float d = pos[i] - centre;
-                        const bool nearer = d < out[i];
-                        const float best = nearer ? d : out[i];
-                        largest[i] = best > largest[i] ? best : largest[i];
-                        out[i] = best * best;
-                        outOwner[i] = nearer ? who[i] : outOwner[i];
-                    }
-                }
-                stripMax[size_t(s)] = *std::max_element(largest, largest + n);
+                stripMax[size_t(s)] = nearestPointAlongColumnStrip(width, height, x0, n, offset,
+                                                                   distance, owner);
             }
         },
         cancel);
