@@ -899,6 +899,65 @@ void boxBlurWrapped(int n, int r, std::vector<float>& data, std::vector<float>& 
         cancel);
 }
 
+// The crack profile (docs/procedural.md, "Parameters and formulas") and where it goes.
+struct CrackProfile {
+    float halfWidth, depth, bulge, domeRadius, kappa;
+    bool gaussian;
+    float ln2, tail;  // beyond u = tail the profile is below e⁻³⁰: 0
+};
+struct CrackOutputs {
+    float *height, *distance, *cellId, *mask, *occlusion;
+};
+
+// Texels i0 … i1 − 1 of the five outputs from the distance and depth factor (and the weak
+// cracks' contribution, when there are weak sites). In chunks: the arithmetic is vectorised,
+// exp() is called only where the profile is not 0.
+__attribute__((target_clones("avx2", "default"))) void crackProfiles(
+    const CrackProfile& c, size_t i0, size_t i1, const float* distance, const float* factor,
+    const int32_t* label, const float* siteIdValue, const WeakTexel* weak,
+    const CrackOutputs& out) {
+    constexpr size_t kChunk = 256;
+    float f[kChunk], h[kChunk], u[kChunk], profile[kChunk];
+    for (size_t c0 = i0; c0 < i1; c0 += kChunk) {
+        const size_t m = std::min(kChunk, i1 - c0);
+        const float* d = distance + c0;
+        for (size_t k = 0; k < m; ++k) {
+            f[k] = std::max(0.0f, factor[c0 + k]);
+            h[k] = std::max(1e-3f, c.halfWidth * std::sqrt(f[k]));  // crack half-width
+            u[k] = d[k] / h[k];
+        }
+        for (size_t k = 0; k < m; ++k)
+            profile[k] = u[k] >= c.tail ? 0.0f
+                         : c.gaussian   ? std::exp(-c.ln2 * u[k] * u[k])
+                                        : std::exp(-c.ln2 * std::pow(u[k], c.kappa));
+        for (size_t k = 0; k < m; ++k) {
+            const size_t i = c0 + k;
+            const float t = std::min(d[k] / c.domeRadius, 1.0f);
+            const float dome = 1.0f - (1.0f - t) * (1.0f - t);
+            float mask = std::clamp(h[k] - d[k] + 0.5f, 0.0f, 1.0f) * (f[k] > 0.0f ? 1.0f : 0.0f);
+            // Cosine-weighted sky seen from the bottom of a groove of aspect depth/half-width a
+            // is 1/sqrt(1 + a²); the profile fades it out to the plateau.
+            const float aspect = c.depth * std::sqrt(f[k]);
+            const float bottom = 1.0f / std::sqrt(1.0f + aspect * aspect);
+            float occlusion = 1.0f - (1.0f - bottom) * profile[k];
+            if (!weak) {
+                out.height[i] = c.bulge * c.halfWidth * dome - c.depth * c.halfWidth * f[k] * profile[k];
+                out.distance[i] = d[k];
+            } else {
+                const WeakTexel& w = weak[i];
+                out.height[i] = c.bulge * c.halfWidth * std::min(dome, w.dome) -
+                                c.depth * c.halfWidth * std::max(f[k] * profile[k], w.crack);
+                out.distance[i] = std::min(d[k], w.distance);
+                mask = std::max(mask, w.mask);
+                occlusion = std::min(occlusion, w.occlusion);
+            }
+            out.cellId[i] = siteIdValue[label[i]];
+            out.mask[i] = mask;
+            out.occlusion[i] = occlusion;
+        }
+    }
+}
+
 // Every buffer of one evaluation (about 90 bytes per texel). The most recently used set is kept
 // for the next call: re-touching fresh pages costs more than the transforms on the target VMs,
 // and dragging a slider evaluates the same size again and again.
@@ -997,42 +1056,17 @@ CrackMaps computeVoronoiCracks(const SiteSet& sites, const CrackParams& params,
     }
     std::vector<float> siteIdValue(siteCount);
     for (int s = 0; s < siteCount; ++s) siteIdValue[s] = float(sites.sites()[g.siteIndex[s]].id);
+    const CrackProfile profile{halfWidth, depth, params.bulge, domeRadius, kappa, gaussian,
+                               ln2, tail};
+    const CrackOutputs out{maps.height.channel(0), maps.crackDistance.channel(0),
+                           maps.cellId.channel(0), maps.crackMask.channel(0),
+                           maps.occlusion.channel(0)};
     parallelForRows(
         n,
         [&](int y0, int y1) {
-            for (size_t i = size_t(y0) * n; i < size_t(y1) * n; ++i) {
-                const float d = distance[i];
-                const float f = std::max(0.0f, factor[i]);
-                const float h = std::max(1e-3f, halfWidth * std::sqrt(f));  // crack half-width
-                const float u = d / h;
-                // Beyond the tail the profile is below e⁻³⁰: 0 (most texels, no exp).
-                const float profile = u >= tail ? 0.0f
-                                      : gaussian ? std::exp(-ln2 * u * u)
-                                                 : std::exp(-ln2 * std::pow(u, kappa));
-                const float t = std::min(d / domeRadius, 1.0f);
-                const float dome = 1.0f - (1.0f - t) * (1.0f - t);
-                float mask = std::clamp(h - d + 0.5f, 0.0f, 1.0f) * (f > 0.0f ? 1.0f : 0.0f);
-                // Cosine-weighted sky seen from the bottom of a groove of aspect depth/half-width a
-                // is 1/sqrt(1 + a²); the profile fades it out to the plateau.
-                const float aspect = depth * std::sqrt(f);
-                const float bottom = 1.0f / std::sqrt(1.0f + aspect * aspect);
-                float occlusion = 1.0f - (1.0f - bottom) * profile;
-                if (!anyWeak) {
-                    maps.height.channel(0)[i] =
-                        params.bulge * halfWidth * dome - depth * halfWidth * f * profile;
-                    maps.crackDistance.channel(0)[i] = d;
-                } else {
-                    const WeakTexel& w = weak[i];
-                    maps.height.channel(0)[i] = params.bulge * halfWidth * std::min(dome, w.dome) -
-                                                depth * halfWidth * std::max(f * profile, w.crack);
-                    maps.crackDistance.channel(0)[i] = std::min(d, w.distance);
-                    mask = std::max(mask, w.mask);
-                    occlusion = std::min(occlusion, w.occlusion);
-                }
-                maps.cellId.channel(0)[i] = siteIdValue[label[i]];
-                maps.crackMask.channel(0)[i] = mask;
-                maps.occlusion.channel(0)[i] = occlusion;
-            }
+            crackProfiles(profile, size_t(y0) * n, size_t(y1) * n, distance.data(),
+                          factor.data(), label.data(), siteIdValue.data(),
+                          anyWeak ? weak.data() : nullptr, out);
         },
         cancel);
     return maps;
