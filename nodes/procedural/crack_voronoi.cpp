@@ -36,17 +36,22 @@ struct SegmentLanes {
     float invHalfLen2[8];
 };
 
+// Per site: bounding-box centre (unwrapped, like the segments) and half extent plus a texel:
+// one wrap of the query point relative to the centre serves every segment. With the site's
+// lane groups, so that a distance evaluation reads one record.
+struct SiteBox {
+    float x, y, reachX, reachY;
+    int32_t firstLanes, endLanes;  // into SiteGeometry::lanes
+};
+
 struct SiteGeometry {
     int size = 0;  // texels per side of the torus
     float invSize = 0.0f;
     std::vector<Segment> segments;
     std::vector<int> firstSegment;  // per site, plus one end marker
     std::vector<SegmentLanes> lanes;
-    std::vector<int> firstLanes;    // per site, plus one end marker: into `lanes`
     std::vector<float> cogX, cogY;  // centres of gravity (texels, in [0, size))
-    // Per site: bounding-box centre (unwrapped, like the segments) and half extent plus a
-    // texel: one wrap of the query point relative to the centre serves every segment.
-    std::vector<float> boxX, boxY, reachX, reachY;
+    std::vector<SiteBox> box;
     std::vector<float> depth;       // Site::depth
     // Presence p = clamp(depth, 0, 1) (morphing fades sites in and out through their depth) and
     // the multiplicative weight w = p / max p of the weighted Voronoi diagram: a site's cell is
@@ -99,12 +104,13 @@ inline float distance2ToLanes(const SegmentLanes* first, const SegmentLanes* end
 inline float distance2ToSite(const SiteGeometry& g, int s, float px, float py) {
     float best = kInf;
     const float size = float(g.size), half = 0.5f * size;
-    const float cx = wrapDelta(g.boxX[s] - px, size, g.invSize);
-    const float cy = wrapDelta(g.boxY[s] - py, size, g.invSize);
+    const SiteBox& box = g.box[s];
+    const float cx = wrapDelta(box.x - px, size, g.invSize);
+    const float cy = wrapDelta(box.y - py, size, g.invSize);
+    if (std::abs(cx) + box.reachX < half && std::abs(cy) + box.reachY < half)
+        return distance2ToLanes(g.lanes.data() + box.firstLanes, g.lanes.data() + box.endLanes,
+                                cx, cy);
     const int first = g.firstSegment[s], end = g.firstSegment[s + 1];
-    if (std::abs(cx) + g.reachX[s] < half && std::abs(cy) + g.reachY[s] < half)
-        return distance2ToLanes(g.lanes.data() + g.firstLanes[s],
-                                g.lanes.data() + g.firstLanes[s + 1], cx, cy);
     for (int k = first; k < end; ++k) {
         const Segment& seg = g.segments[k];
         best = std::min(best, segmentDistance2(seg, wrapDelta(seg.mx - px, size, g.invSize),
@@ -170,19 +176,15 @@ SiteGeometry buildGeometry(const SiteSet& sites, int size, bool pointSites) {
             y1 = std::max(y1, seg.my + std::abs(seg.hy));
         }
         const float cx = 0.5f * (x0 + x1), cy = 0.5f * (y0 + y1);
-        g.boxX.push_back(cx);
-        g.boxY.push_back(cy);
         // Slack for rounding: a texel more than the half extent.
-        g.reachX.push_back(0.5f * (x1 - x0) + 1.0f);
-        g.reachY.push_back(0.5f * (y1 - y0) + 1.0f);
+        g.box.push_back({cx, cy, 0.5f * (x1 - x0) + 1.0f, 0.5f * (y1 - y0) + 1.0f, 0, 0});
         for (int k = g.firstSegment[s]; k < g.firstSegment[s + 1]; ++k) {
             g.segments[k].lx = g.segments[k].mx - cx;
             g.segments[k].ly = g.segments[k].my - cy;
         }
     }
-    g.firstLanes.reserve(size_t(siteCount) + 1);
     for (int s = 0; s < siteCount; ++s) {
-        g.firstLanes.push_back(int(g.lanes.size()));
+        g.box[s].firstLanes = int32_t(g.lanes.size());
         const int first = g.firstSegment[s], count = g.firstSegment[s + 1] - first;
         for (int k0 = 0; k0 < count; k0 += 8) {
             SegmentLanes group;
@@ -196,8 +198,8 @@ SiteGeometry buildGeometry(const SiteSet& sites, int size, bool pointSites) {
             }
             g.lanes.push_back(group);
         }
+        g.box[s].endLanes = int32_t(g.lanes.size());
     }
-    g.firstLanes.push_back(int(g.lanes.size()));
     return g;
 }
 
@@ -238,11 +240,11 @@ SiteBuckets bucketSites(const SiteGeometry& g) {
     std::vector<int32_t> bucketOf(static_cast<size_t>(siteCount));
     b.first.assign(size_t(b.count) * b.count + 1, 0);
     for (int s = 0; s < siteCount; ++s) {
-        const int bx = wrapIndex(int(std::floor(g.boxX[s] / b.size)), b.count);
-        const int by = wrapIndex(int(std::floor(g.boxY[s] / b.size)), b.count);
+        const int bx = wrapIndex(int(std::floor(g.box[s].x / b.size)), b.count);
+        const int by = wrapIndex(int(std::floor(g.box[s].y / b.size)), b.count);
         bucketOf[size_t(s)] = by * b.count + bx;
         ++b.first[size_t(bucketOf[size_t(s)]) + 1];
-        b.maxReach = std::max({b.maxReach, g.reachX[s], g.reachY[s]});
+        b.maxReach = std::max({b.maxReach, g.box[s].reachX, g.box[s].reachY});
     }
     for (size_t i = 1; i < b.first.size(); ++i) b.first[i] += b.first[i - 1];
     b.sites.resize(size_t(siteCount));
@@ -260,10 +262,11 @@ __attribute__((target_clones("avx2", "default"))) void blockCandidates(const Sit
     auto consider = [&](int s) {
         const float invW = 1.0f / g.weight[s];
         // A lower bound from the site's box first: most sites of the search end there.
-        const float bx = std::max(0.0f, std::abs(wrapDelta(g.boxX[s] - cx, size, g.invSize)) -
-                                            (g.reachX[s] - 1.0f));
-        const float by = std::max(0.0f, std::abs(wrapDelta(g.boxY[s] - cy, size, g.invSize)) -
-                                            (g.reachY[s] - 1.0f));
+        const SiteBox& box = g.box[s];
+        const float bx = std::max(0.0f, std::abs(wrapDelta(box.x - cx, size, g.invSize)) -
+                                            (box.reachX - 1.0f));
+        const float by = std::max(0.0f, std::abs(wrapDelta(box.y - cy, size, g.invSize)) -
+                                            (box.reachY - 1.0f));
         if ((std::sqrt(bx * bx + by * by) - kBlockRadius) * invW > upper) return;
         const float d = std::sqrt(distance2ToSite(g, s, cx, cy));
         upper = std::min(upper, (d + kBlockRadius) * invW);
@@ -319,11 +322,12 @@ __attribute__((target_clones("avx2", "default"))) void decideBlock(
         const float invW2 = 1.0f / (g.weight[s] * g.weight[s]);  // 1 for full sites: key = d²
         // One periodic image of the site serves the whole block when the block lies within half
         // a tile of it (always, but for a handful of sites per tile); else texel by texel.
-        const float cx = wrapDelta(g.boxX[s] - blockX, size, g.invSize);
-        const float cy = wrapDelta(g.boxY[s] - blockY, size, g.invSize);
+        const SiteBox& box = g.box[s];
+        const float cx = wrapDelta(box.x - blockX, size, g.invSize);
+        const float cy = wrapDelta(box.y - blockY, size, g.invSize);
         const float margin = 0.5f * float(kBlock) + 1.0f;
-        const bool oneImage = std::abs(cx) + g.reachX[s] + margin < half &&
-                              std::abs(cy) + g.reachY[s] + margin < half;
+        const bool oneImage = std::abs(cx) + box.reachX + margin < half &&
+                              std::abs(cy) + box.reachY + margin < half;
         const float originX = blockX + cx, originY = blockY + cy;  // the box centre's image
         for (int r = 0; r < h; ++r) {
             const float py = float(y0 + r) + 0.5f;
@@ -909,6 +913,23 @@ struct CrackOutputs {
     float *height, *distance, *cellId, *mask, *occlusion;
 };
 
+// Dome, mask, occlusion and height of texels (float or eight lanes): the same arithmetic
+// either way. dome may alias h.
+template <typename V>
+inline void plateau(V d, V h, V f, V bottom, V profile, float domeRadius, float depth,
+                    float bulge, float halfWidth, V& dome, V& mask, V& occlusion, V& height) {
+    const V zero = V{}, one = V{} + 1.0f;
+    const V r = d / domeRadius;
+    const V t = one < r ? one : r;  // std::min(r, 1)
+    const V edge = h - d + 0.5f;
+    const V clamped = edge < zero ? zero : (one < edge ? one : edge);
+    const V domeValue = 1.0f - (1.0f - t) * (1.0f - t);
+    mask = clamped * (f > zero ? one : zero);
+    occlusion = 1.0f - (1.0f - bottom) * profile;
+    height = bulge * halfWidth * domeValue - depth * halfWidth * f * profile;
+    dome = domeValue;
+}
+
 // Texels i0 … i1 − 1 of the five outputs from the distance and depth factor (and the weak
 // cracks' contribution, when there are weak sites). In chunks: the arithmetic is vectorised,
 // exp() is called only where the profile is not 0.
@@ -917,7 +938,17 @@ __attribute__((target_clones("avx2", "default"))) void crackProfiles(
     const int32_t* label, const float* siteIdValue, const WeakTexel* weak,
     const CrackOutputs& out) {
     constexpr size_t kChunk = 256;
-    float f[kChunk], h[kChunk], u[kChunk], profile[kChunk];
+    float f[kChunk], h[kChunk], u[kChunk], profile[kChunk], bottom[kChunk];
+    // Locals, not loads through `c` (the outputs might alias it for all the compiler knows);
+    // selects written out on values: std::min / std::clamp return references, which keeps
+    // the loops from vectorising.
+    const float halfWidth = c.halfWidth, depth = c.depth, bulge = c.bulge;
+    const float domeRadius = c.domeRadius;
+    float* const height = out.height;
+    float* const crackDistance = out.distance;
+    float* const cellId = out.cellId;
+    float* const crackMask = out.mask;
+    float* const occlusionOut = out.occlusion;
     for (size_t c0 = i0; c0 < i1; c0 += kChunk) {
         const size_t m = std::min(kChunk, i1 - c0);
         const float* d = distance + c0;
@@ -925,35 +956,51 @@ __attribute__((target_clones("avx2", "default"))) void crackProfiles(
             f[k] = std::max(0.0f, factor[c0 + k]);
             h[k] = std::max(1e-3f, c.halfWidth * std::sqrt(f[k]));  // crack half-width
             u[k] = d[k] / h[k];
+            // Cosine-weighted sky seen from the bottom of a groove of aspect depth/half-width a
+            // is 1/sqrt(1 + a²); the profile fades it out to the plateau (below).
+            const float aspect = c.depth * std::sqrt(f[k]);
+            bottom[k] = 1.0f / std::sqrt(1.0f + aspect * aspect);
         }
         for (size_t k = 0; k < m; ++k)
             profile[k] = u[k] >= c.tail ? 0.0f
                          : c.gaussian   ? std::exp(-c.ln2 * u[k] * u[k])
                                         : std::exp(-c.ln2 * std::pow(u[k], c.kappa));
+        // Dome, mask and occlusion; the weak cracks (if any) combine in a second loop, so
+        // that each loop is free of branches.
+        size_t k = 0;
+        for (; k + 8 <= m; k += 8) {  // eight texels per instruction
+            Floats8 dk, hk, fk, bk, pk, dome, mask, occlusion, hgt;
+            loadLanes(dk, d + k);
+            loadLanes(hk, h + k);
+            loadLanes(fk, f + k);
+            loadLanes(bk, bottom + k);
+            loadLanes(pk, profile + k);
+            plateau(dk, hk, fk, bk, pk, domeRadius, depth, bulge, halfWidth, dome, mask,
+                    occlusion, hgt);
+            const size_t i = c0 + k;
+            storeLanes(crackMask + i, mask);
+            storeLanes(occlusionOut + i, occlusion);
+            storeLanes(height + i, hgt);
+            storeLanes(h + k, dome);  // for the weak cracks below
+        }
+        for (; k < m; ++k) {
+            const size_t i = c0 + k;
+            plateau(d[k], h[k], f[k], bottom[k], profile[k], domeRadius, depth, bulge, halfWidth,
+                    h[k], crackMask[i], occlusionOut[i], height[i]);
+        }
+        for (k = 0; k < m; ++k) {
+            crackDistance[c0 + k] = d[k];
+            cellId[c0 + k] = siteIdValue[label[c0 + k]];
+        }
+        if (!weak) continue;
         for (size_t k = 0; k < m; ++k) {
             const size_t i = c0 + k;
-            const float t = std::min(d[k] / c.domeRadius, 1.0f);
-            const float dome = 1.0f - (1.0f - t) * (1.0f - t);
-            float mask = std::clamp(h[k] - d[k] + 0.5f, 0.0f, 1.0f) * (f[k] > 0.0f ? 1.0f : 0.0f);
-            // Cosine-weighted sky seen from the bottom of a groove of aspect depth/half-width a
-            // is 1/sqrt(1 + a²); the profile fades it out to the plateau.
-            const float aspect = c.depth * std::sqrt(f[k]);
-            const float bottom = 1.0f / std::sqrt(1.0f + aspect * aspect);
-            float occlusion = 1.0f - (1.0f - bottom) * profile[k];
-            if (!weak) {
-                out.height[i] = c.bulge * c.halfWidth * dome - c.depth * c.halfWidth * f[k] * profile[k];
-                out.distance[i] = d[k];
-            } else {
-                const WeakTexel& w = weak[i];
-                out.height[i] = c.bulge * c.halfWidth * std::min(dome, w.dome) -
-                                c.depth * c.halfWidth * std::max(f[k] * profile[k], w.crack);
-                out.distance[i] = std::min(d[k], w.distance);
-                mask = std::max(mask, w.mask);
-                occlusion = std::min(occlusion, w.occlusion);
-            }
-            out.cellId[i] = siteIdValue[label[i]];
-            out.mask[i] = mask;
-            out.occlusion[i] = occlusion;
+            const WeakTexel& w = weak[i];
+            height[i] = bulge * halfWidth * std::min(h[k], w.dome) -
+                        depth * halfWidth * std::max(f[k] * profile[k], w.crack);
+            crackDistance[i] = std::min(d[k], w.distance);
+            crackMask[i] = std::max(crackMask[i], w.mask);
+            occlusionOut[i] = std::min(occlusionOut[i], w.occlusion);
         }
     }
 }
