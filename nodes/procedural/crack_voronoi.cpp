@@ -914,10 +914,11 @@ struct CrackOutputs {
 };
 
 // Dome, mask, occlusion and height of texels (float or eight lanes): the same arithmetic
-// either way. dome may alias h.
+// either way. dome may alias h (it is written last).
 template <typename V>
-inline void plateau(V d, V h, V f, V bottom, V profile, float domeRadius, float depth,
-                    float bulge, float halfWidth, V& dome, V& mask, V& occlusion, V& height) {
+inline void plateau(const V& d, const V& h, const V& f, const V& bottom, const V& profile,
+                    float domeRadius, float depth, float bulge, float halfWidth, V& dome, V& mask,
+                    V& occlusion, V& height) {
     const V zero = V{}, one = V{} + 1.0f;
     const V r = d / domeRadius;
     const V t = one < r ? one : r;  // std::min(r, 1)
