@@ -870,7 +870,18 @@ void boxBlurWrapped(int n, int r, std::vector<float>& data, std::vector<float>& 
                 float* out = tmp.data() + size_t(y) * n;
                 float sum = 0.0f;
                 for (int d = -r; d <= r; ++d) sum += in[wrapNear(d, n)];
-                for (int x = 0; x < n; ++x) {
+                // The same running sum in three stretches: wrapped on both ends, none inside.
+                const int inner0 = std::min(r, n), inner1 = std::max(inner0, n - r - 1);
+                int x = 0;
+                for (; x < inner0; ++x) {
+                    out[x] = sum * norm;
+                    sum += in[wrapNear(x + r + 1, n)] - in[wrapNear(x - r, n)];
+                }
+                for (; x < inner1; ++x) {
+                    out[x] = sum * norm;
+                    sum += in[x + r + 1] - in[x - r];
+                }
+                for (; x < n; ++x) {
                     out[x] = sum * norm;
                     sum += in[wrapNear(x + r + 1, n)] - in[wrapNear(x - r, n)];
                 }
