@@ -342,42 +342,48 @@ void forEachLine(int width, int height, bool columns, const float* in, const int
 }
 
 // Along one cyclic line of n texels: texel i may own a point at i + 0.5 + offset[i]. For each
-// texel centre j + 0.5: the distance to the nearest point and its owner (−1, ∞ when none).
-// Owner positions are ordered (point i lies in [i + 0.5, i + 1.5]), so the nearest point is
-// the last owner before j or the first owner from j on.
-void nearestPointOnLine(int n, const float* offset, float* distance, int32_t* owner) {
-    int first = 0, last = n - 1;
-    while (first < n && std::isnan(offset[first])) ++first;
-    while (last > first && std::isnan(offset[last])) --last;
-    if (first == n) {
-        std::fill(distance, distance + n, std::numeric_limits<float>::infinity());
-        std::fill(owner, owner + n, -1);
-        return;
-    }
-    // Forward: position of the last point owned before j (wrapping round from the end).
-    float prevPos = float(last - n) + 0.5f + offset[last];
-    int prevOwner = last;
+// texel centre j + 0.5: the squared distance to the nearest point and its owner plus
+// `ownerBase` (−1, ∞ when none); returns the largest distance. Owner positions are ordered
+// (point i lies in [i + 0.5, i + 1.5]), so the nearest point is the last owner p < j or the
+// first owner p ≥ j (ties to the former). The owners are listed first (`points`: n entries of
+// scratch), then each gap between two is filled without a branch.
+float nearestPointOnLine(int n, const float* offset, float* distance2, int32_t* owner,
+                         int32_t ownerBase, int32_t* points) {
+    int count = 0;
     for (int j = 0; j < n; ++j) {
-        if (j > 0 && !std::isnan(offset[j - 1])) {
-            prevPos = float(j - 1) + 0.5f + offset[j - 1];
-            prevOwner = j - 1;
-        }
-        distance[j] = (float(j) + 0.5f) - prevPos;
-        owner[j] = prevOwner;
+        points[count] = j;
+        count += offset[j] == offset[j] ? 1 : 0;  // not NaN
     }
-    float nextPos = float(first + n) + 0.5f + offset[first];
-    int nextOwner = first;
-    for (int j = n - 1; j >= 0; --j) {
-        if (!std::isnan(offset[j])) {
-            nextPos = float(j) + 0.5f + offset[j];
-            nextOwner = j;
-        }
-        const float d = nextPos - (float(j) + 0.5f);
-        if (d < distance[j]) {
-            distance[j] = d;
-            owner[j] = nextOwner;
-        }
+    if (count == 0) {
+        std::fill(distance2, distance2 + n, std::numeric_limits<float>::infinity());
+        std::fill(owner, owner + n, -1);
+        return std::numeric_limits<float>::infinity();
     }
+    const int first = points[0], last = points[count - 1];
+    float largest = 0.0f;
+    // Texels j in [j0, j1) between the points prev (position prevPos) and next.
+    auto fill = [&](int j0, int j1, float prevPos, int32_t prev, float nextPos, int32_t next) {
+        prev += ownerBase;
+        next += ownerBase;
+        for (int j = j0; j < j1; ++j) {
+            const float centre = float(j) + 0.5f;
+            const float back = centre - prevPos, ahead = nextPos - centre;
+            const bool nearer = ahead < back;
+            const float d = nearer ? ahead : back;
+            largest = d > largest ? d : largest;
+            distance2[j] = d * d;
+            owner[j] = nearer ? next : prev;
+        }
+    };
+    const float wrappedLast = float(last - n) + 0.5f + offset[last];
+    const float wrappedFirst = float(first + n) + 0.5f + offset[first];
+    auto position = [&](int p) { return float(p) + 0.5f + offset[p]; };
+    fill(0, first + 1, wrappedLast, last, position(first), first);
+    for (int i = 0; i + 1 < count; ++i)
+        fill(points[i] + 1, points[i + 1] + 1, position(points[i]), points[i],
+             position(points[i + 1]), points[i + 1]);
+    fill(last + 1, n, position(last), last, wrappedFirst, first);
+    return largest;
 }
 
 // nearestPointOnLine for every column at once, row by row in strips of columns (no transpose,
@@ -568,18 +574,13 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
         parallelForRows(
             height,
             [&](int y0, int y1) {
+                thread_local std::vector<int32_t> points;
+                points.resize(size_t(width));
                 for (int y = y0; y < y1; ++y) {
                     const size_t r = size_t(y) * width;
-                    float* g = along.data() + r;
-                    int32_t* o = alongOwner.data() + r;
-                    nearestPointOnLine(width, offset + r, g, o);
-                    float largest = 0.0f;
-                    for (int i = 0; i < width; ++i) {
-                        o[i] += o[i] >= 0 ? int32_t(r) : 0;
-                        largest = g[i] > largest ? g[i] : largest;
-                        g[i] *= g[i];
-                    }
-                    rowMax[size_t(y)] = largest;
+                    rowMax[size_t(y)] =
+                        nearestPointOnLine(width, offset + r, along.data() + r,
+                                           alongOwner.data() + r, int32_t(r), points.data());
                 }
             },
             cancel);
