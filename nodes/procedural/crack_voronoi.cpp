@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "distance_transform.h"
@@ -924,6 +925,39 @@ struct CrackOutputs {
     float *height, *distance, *cellId, *mask, *occlusion;
 };
 
+// The Gaussian crack profile exp(−ln 2 · u²) = 2^(−u²), 0 from u = tail on, for a float or
+// eight lanes with the same arithmetic: 2^(−w) = 2^(−n) · 2^f, n the integer nearest w,
+// f = n − w in [−½, ½], 2^f by Cephes' exp2f polynomial (relative error ≈ 2·10⁻⁷, no
+// branches, no library call).
+template <typename V, typename I>
+inline void gaussianProfileLanes(const V& u, float tail, V& profile) {
+    const V w = u * u;
+    const V wc = w < tail * tail ? w : V{} + tail * tail;  // keeps 2^(−n) a normal float
+    I n;
+    if constexpr (std::is_same_v<V, float>) n = int32_t(wc + 0.5f);
+    else n = __builtin_convertvector(wc + 0.5f, I);
+    V nf;
+    if constexpr (std::is_same_v<V, float>) nf = float(n);
+    else nf = __builtin_convertvector(n, V);
+    const V f = nf - wc;
+    V p = 1.535336188319500e-4f * f + 1.339887440266574e-3f;
+    p = p * f + 9.618437357674640e-3f;
+    p = p * f + 5.550332471162809e-2f;
+    p = p * f + 2.402264791363012e-1f;
+    p = p * f + 6.931472028550421e-1f;
+    const I bits = (127 - n) << 23;
+    V scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    const V value = (1.0f + f * p) * scale;
+    profile = u >= tail ? V{} : value;
+}
+inline void gaussianProfile(const float& u, float tail, float& profile) {
+    gaussianProfileLanes<float, int32_t>(u, tail, profile);
+}
+inline void gaussianProfile(const Floats8& u, float tail, Floats8& profile) {
+    gaussianProfileLanes<Floats8, Ints8>(u, tail, profile);
+}
+
 // Dome, mask, occlusion and height of texels (float or eight lanes): the same arithmetic
 // either way. dome may alias h (it is written last).
 template <typename V>
@@ -973,10 +1007,19 @@ __attribute__((target_clones("avx2", "default"))) void crackProfiles(
             const float aspect = c.depth * std::sqrt(f[k]);
             bottom[k] = 1.0f / std::sqrt(1.0f + aspect * aspect);
         }
-        for (size_t k = 0; k < m; ++k)
-            profile[k] = u[k] >= c.tail ? 0.0f
-                         : c.gaussian   ? std::exp(-c.ln2 * u[k] * u[k])
-                                        : std::exp(-c.ln2 * std::pow(u[k], c.kappa));
+        if (c.gaussian) {
+            size_t k = 0;
+            for (; k + 8 <= m; k += 8) {
+                Floats8 uk, pk;
+                loadLanes(uk, u + k);
+                gaussianProfile(uk, c.tail, pk);
+                storeLanes(profile + k, pk);
+            }
+            for (; k < m; ++k) gaussianProfile(u[k], c.tail, profile[k]);
+        } else {
+            for (size_t k = 0; k < m; ++k)
+                profile[k] = u[k] >= c.tail ? 0.0f : std::exp(-c.ln2 * std::pow(u[k], c.kappa));
+        }
         // Dome, mask and occlusion; the weak cracks (if any) combine in a second loop, so
         // that each loop is free of branches.
         size_t k = 0;
