@@ -621,11 +621,13 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
             paddedOwner.assign(padded.size(), -1);
             for (int y = y0; y < y1; ++y) {
                 const size_t r = size_t(y) * width;
-                for (int i = -reach; i < width + reach; ++i) {
-                    const size_t q = r + size_t(wrapNear(i, width));
-                    padded[size_t(i + reach)] = along[q];
-                    paddedOwner[size_t(i + reach)] = alongOwner[q];
-                }
+                // The row, with `reach` wrapped values before and after (2·reach < width).
+                std::copy_n(along.data() + r + width - reach, reach, padded.data());
+                std::copy_n(along.data() + r, width, padded.data() + reach);
+                std::copy_n(along.data() + r, reach, padded.data() + reach + width);
+                std::copy_n(alongOwner.data() + r + width - reach, reach, paddedOwner.data());
+                std::copy_n(alongOwner.data() + r, width, paddedOwner.data() + reach);
+                std::copy_n(alongOwner.data() + r, reach, paddedOwner.data() + reach + width);
                 // Every distance along ≤ maxAlong < reach: the window always completes.
                 windowAlongLine(width, reach, padded.data(), paddedOwner.data(),
                                 dist2.data() + r, owner.data() + r);
