@@ -330,27 +330,33 @@ __attribute__((target_clones("avx2", "default"))) void decideBlock(
         const bool oneImage = std::abs(cx) + box.reachX + margin < half &&
                               std::abs(cy) + box.reachY + margin < half;
         const float originX = blockX + cx, originY = blockY + cy;  // the box centre's image
-        for (int r = 0; r < h; ++r) {
-            const float py = float(y0 + r) + 0.5f;
-            Floats8 d2 = Floats8{} + kInf;
-            if (oneImage) {
-                const Floats8 vx0 = originX - laneX;
-                const float vy0 = originY - py;
-                for (int k = g.firstSegment[s], e = g.firstSegment[s + 1]; k < e; ++k) {
-                    const Segment& seg = g.segments[k];
-                    const Floats8 vx = vx0 + seg.lx;
-                    const float vy = vy0 + seg.ly;
-                    Floats8 t = -(vx * seg.hx + vy * seg.hy) * seg.invHalfLen2;
+        Floats8 d2[kBlock];
+        for (int r = 0; r < h; ++r) d2[r] = Floats8{} + kInf;
+        if (oneImage) {
+            // Segment by segment, then row by row: the lanes' x terms are the same for every
+            // row, so only the y terms are per row (the minimum does not depend on the order).
+            const Floats8 vx0 = originX - laneX;
+            for (int k = g.firstSegment[s], e = g.firstSegment[s + 1]; k < e; ++k) {
+                const Segment& seg = g.segments[k];
+                const Floats8 vx = vx0 + seg.lx;
+                const Floats8 along = vx * seg.hx;
+                for (int r = 0; r < h; ++r) {
+                    const float vy = (originY - (float(y0 + r) + 0.5f)) + seg.ly;
+                    Floats8 t = -(along + vy * seg.hy) * seg.invHalfLen2;
                     t = t < -1.0f ? -1.0f : t;
                     t = t > 1.0f ? 1.0f : t;
                     const Floats8 ex = vx + t * seg.hx, ey = vy + t * seg.hy;
                     const Floats8 e2 = ex * ex + ey * ey;
-                    d2 = e2 < d2 ? e2 : d2;
+                    d2[r] = e2 < d2[r] ? e2 : d2[r];
                 }
-            } else {
-                for (int i = 0; i < w; ++i) d2[i] = distance2ToSite(g, s, laneX[i], py);
             }
-            const Floats8 key = d2 * invW2;
+        } else {
+            for (int r = 0; r < h; ++r)
+                for (int i = 0; i < w; ++i)
+                    d2[r][i] = distance2ToSite(g, s, laneX[i], float(y0 + r) + 0.5f);
+        }
+        for (int r = 0; r < h; ++r) {
+            const Floats8 key = d2[r] * invW2;
             const Ints8 closer = key < best[r], closerThanSecond = key < second[r];
             second[r] = closer ? best[r] : (closerThanSecond ? key : second[r]);
             secondSite[r] = closer ? site[r] : (closerThanSecond ? Ints8{} + s : secondSite[r]);
@@ -360,6 +366,13 @@ __attribute__((target_clones("avx2", "default"))) void decideBlock(
     }
     for (int r = 0; r < h; ++r) {
         const size_t at = size_t(y0 + r) * n + x0;
+        if (w == kBlock) {  // whole rows of lanes (all but a partial last block)
+            storeLanes(label + at, site[r]);
+            storeLanes(two.key.data() + at, best[r]);
+            storeLanes(two.second.data() + at, secondSite[r]);
+            storeLanes(two.secondKey.data() + at, second[r]);
+            continue;
+        }
         for (int i = 0; i < w; ++i) {
             label[at + i] = site[r][i];
             two.key[at + i] = best[r][i];
