@@ -74,11 +74,8 @@ inline float segmentDistance2(const Segment& seg, float vx, float vy) {
     return ex * ex + ey * ey;
 }
 
-// Exact squared distance on the torus from (px, py) to site s: each segment's nearest periodic
-// image (exact for segments shorter than half the tile, which any sane site is). When the
-// site's whole box lies within half a tile of the query point, the image nearest its centre is
-// the nearest for every segment, so the point is wrapped once instead of once per segment.
-// The same arithmetic as segmentDistance2, lane by lane, so the minimum is bit-identical.
+// The least segmentDistance2 over lane groups at (cx, cy) relative to the site's box centre:
+// the same arithmetic lane by lane, so the minimum is bit-identical to the scalar loop's.
 inline float distance2ToLanes(const SegmentLanes* first, const SegmentLanes* end, float cx,
                               float cy) {
     Floats8 best = Floats8{} + kInf;
@@ -102,6 +99,11 @@ inline float distance2ToLanes(const SegmentLanes* first, const SegmentLanes* end
     return m;
 }
 
+// Exact squared distance on the torus from (px, py) to site s: each segment's nearest periodic
+// image (exact for segments shorter than half the tile, which any sane site is). When the
+// site's whole box lies within half a tile of the query point, the image nearest its centre is
+// the nearest for every segment, so the point is wrapped once (and the lane groups serve)
+// instead of once per segment.
 inline float distance2ToSite(const SiteGeometry& g, int s, float px, float py) {
     float best = kInf;
     const float size = float(g.size), half = 0.5f * size;
@@ -255,8 +257,9 @@ SiteBuckets bucketSites(const SiteGeometry& g) {
 }
 
 // The candidates of the block centred at (cx, cy), ascending; `found` is scratch.
-__attribute__((target_clones("avx2", "default"))) void blockCandidates(const SiteGeometry& g, const SiteBuckets& b, float cx, float cy,
-                     std::vector<std::pair<int, float>>& found, std::vector<int>& candidates) {
+__attribute__((target_clones("avx2", "default"))) void blockCandidates(
+    const SiteGeometry& g, const SiteBuckets& b, float cx, float cy,
+    std::vector<std::pair<int, float>>& found, std::vector<int>& candidates) {
     const float size = float(g.size);
     float upper = kInf;  // U
     found.clear();
@@ -440,7 +443,7 @@ struct WeakSegment {
     float depthFactor, strength;
 };
 // One sample (crossing) with what the distance pass needs of it, found from the texel that
-// owns it in one load.
+// owns it through one per-texel index.
 struct SampleRecord {
     const BorderSegment* segments;  // of its first square, then of its second
     int32_t x, y;                   // the owning texel
@@ -481,8 +484,9 @@ float crackDepthFactor(float centreDistance, float meanSpacing, float depthVaria
 namespace {
 
 // f0, f1: the border function at p and p + e.
-__attribute__((target_clones("avx2", "default"))) Crossing makeCrossing(const SiteGeometry& g, int a, int b, float px, float py, float ex, float ey,
-                      float f0, float f1, float meanSpacing, float depthVariation) {
+__attribute__((target_clones("avx2", "default"))) Crossing makeCrossing(
+    const SiteGeometry& g, int a, int b, float px, float py, float ex, float ey, float f0,
+    float f1, float meanSpacing, float depthVariation) {
     // Regula falsi on f = d_A − d_B along the edge p → p + e (f(p) ≤ 0 ≤ f(p + e)).
     float lo = 0.0f, hi = 1.0f;
     float flo = std::min(0.0f, f0);
@@ -972,7 +976,7 @@ inline void gaussianProfile(const Floats8& u, float tail, Floats8& profile) {
 }
 
 // Dome, mask, occlusion and height of texels (float or eight lanes): the same arithmetic
-// either way. dome may alias h (it is written last).
+// either way.
 template <typename V>
 inline void plateau(const V& d, const V& h, const V& f, const V& bottom, const V& profile,
                     float domeRadius, float depth, float bulge, float halfWidth, V& dome, V& mask,
@@ -990,17 +994,16 @@ inline void plateau(const V& d, const V& h, const V& f, const V& bottom, const V
 }
 
 // Texels i0 … i1 − 1 of the five outputs from the distance and depth factor (and the weak
-// cracks' contribution, when there are weak sites). In chunks: the arithmetic is vectorised,
-// exp() is called only where the profile is not 0.
+// cracks' contribution, when there are weak sites). In chunks of eight-lane arithmetic; the
+// Gaussian profile by gaussianProfile, other sharpnesses by exp() where the profile is not 0.
 __attribute__((target_clones("avx2", "default"))) void crackProfiles(
     const CrackProfile& c, size_t i0, size_t i1, const float* distance, const float* factor,
     const int32_t* label, const float* siteIdValue, const WeakTexel* weak,
     const CrackOutputs& out) {
     constexpr size_t kChunk = 256;
-    float f[kChunk], h[kChunk], u[kChunk], profile[kChunk], bottom[kChunk];
-    // Locals, not loads through `c` (the outputs might alias it for all the compiler knows);
-    // selects written out on values: std::min / std::clamp return references, which keeps
-    // the loops from vectorising.
+    float f[kChunk], h[kChunk], u[kChunk], profile[kChunk], bottom[kChunk], dome[kChunk];
+    // Locals, not loads through `c` (the outputs might alias it for all the compiler knows).
+    // The plateau loop is written in explicit lanes: GCC did not vectorise it.
     const float halfWidth = c.halfWidth, depth = c.depth, bulge = c.bulge;
     const float domeRadius = c.domeRadius;
     float* const height = out.height;
@@ -1033,28 +1036,28 @@ __attribute__((target_clones("avx2", "default"))) void crackProfiles(
             for (size_t k = 0; k < m; ++k)
                 profile[k] = u[k] >= c.tail ? 0.0f : std::exp(-c.ln2 * std::pow(u[k], c.kappa));
         }
-        // Dome, mask and occlusion; the weak cracks (if any) combine in a second loop, so
-        // that each loop is free of branches.
+        // Dome, mask, occlusion and height; the weak cracks (if any) combine in a loop of
+        // their own, so that the others are free of branches.
         size_t k = 0;
         for (; k + 8 <= m; k += 8) {  // eight texels per instruction
-            Floats8 dk, hk, fk, bk, pk, dome, mask, occlusion, hgt;
+            Floats8 dk, hk, fk, bk, pk, domek, mask, occlusion, hgt;
             loadLanes(dk, d + k);
             loadLanes(hk, h + k);
             loadLanes(fk, f + k);
             loadLanes(bk, bottom + k);
             loadLanes(pk, profile + k);
-            plateau(dk, hk, fk, bk, pk, domeRadius, depth, bulge, halfWidth, dome, mask,
+            plateau(dk, hk, fk, bk, pk, domeRadius, depth, bulge, halfWidth, domek, mask,
                     occlusion, hgt);
             const size_t i = c0 + k;
             storeLanes(crackMask + i, mask);
             storeLanes(occlusionOut + i, occlusion);
             storeLanes(height + i, hgt);
-            storeLanes(h + k, dome);  // for the weak cracks below
+            storeLanes(dome + k, domek);  // for the weak cracks below
         }
         for (; k < m; ++k) {
             const size_t i = c0 + k;
             plateau(d[k], h[k], f[k], bottom[k], profile[k], domeRadius, depth, bulge, halfWidth,
-                    h[k], crackMask[i], occlusionOut[i], height[i]);
+                    dome[k], crackMask[i], occlusionOut[i], height[i]);
         }
         for (k = 0; k < m; ++k) {
             crackDistance[c0 + k] = d[k];
@@ -1064,7 +1067,7 @@ __attribute__((target_clones("avx2", "default"))) void crackProfiles(
         for (size_t k = 0; k < m; ++k) {
             const size_t i = c0 + k;
             const WeakTexel& w = weak[i];
-            height[i] = bulge * halfWidth * std::min(h[k], w.dome) -
+            height[i] = bulge * halfWidth * std::min(dome[k], w.dome) -
                         depth * halfWidth * std::max(f[k] * profile[k], w.crack);
             crackDistance[i] = std::min(d[k], w.distance);
             crackMask[i] = std::max(crackMask[i], w.mask);
