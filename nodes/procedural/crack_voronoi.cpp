@@ -709,15 +709,11 @@ void borderDistance(int n, const CrossingTable& table, std::vector<float>& dista
     auto& [d2Right, d2Down, ownerRight, ownerDown, transform, samples] = scratch;
     periodicNearestLinePoint(n, n, LineAxis::Rows, table.rightOffset.data(), d2Right, ownerRight,
                              cancel, &transform);
-    periodicNearestLinePoint(n, n, LineAxis::Columns, table.downOffset.data(), d2Down, ownerDown,
-                             cancel, &transform);
     buildSampleBorders(n, table, samples, cancel);
-
     distance.resize(size_t(n) * n);
     depthFactor.resize(size_t(n) * n);
-    parallelForRows(
-        n,
-        [&](int y0, int y1) {
+    // Rows are combined as soon as the column transform has finished them (still in cache).
+    const auto combineRows = [&](int y0, int y1) {
             for (int y = y0; y < y1; ++y) {
                 for (int x = 0; x < n; ++x) {
                     const size_t texel = size_t(y) * n + x;
@@ -768,8 +764,9 @@ void borderDistance(int n, const CrossingTable& table, std::vector<float>& dista
                     depthFactor[texel] = bestFactor;
                 }
             }
-        },
-        cancel);
+    };
+    periodicNearestLinePoint(n, n, LineAxis::Columns, table.downOffset.data(), d2Down, ownerDown,
+                             cancel, &transform, combineRows);
 }
 
 // The cracks of weak sites (strength σ < 1, morphing fades them in) are not part of the

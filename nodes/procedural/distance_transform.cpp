@@ -552,7 +552,8 @@ void parabolaEnvelope(int n, const float* f, const int32_t* gOwner, float* d2, i
 
 void periodicNearestLinePoint(int width, int height, LineAxis axis, const float* offset,
                               std::vector<float>& dist2, std::vector<int32_t>& owner,
-                              const CancelToken* cancel, LineTransformScratch* scratch) {
+                              const CancelToken* cancel, LineTransformScratch* scratch,
+                              const std::function<void(int, int)>& rowsDone) {
     const size_t count = size_t(width) * size_t(height);
     dist2.resize(count);  // every element is written below
     owner.resize(count);
@@ -599,6 +600,7 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
                 parabolaEnvelope(across, in, inOwner, out, outOwner, v, z, arg);
             },
             cancel);
+        if (rowsDone) parallelForRows(height, rowsDone, cancel);
         return;
     }
     const int reach = int(std::ceil(maxAlong)) + 1;
@@ -608,6 +610,7 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
             [&](int y0, int y1) {
                 windowAcrossRowsChunk(width, height, y0, y1, along.data(), alongOwner.data(),
                                       dist2.data(), owner.data());
+                if (rowsDone) rowsDone(y0, y1);
             },
             cancel);
         return;
@@ -632,6 +635,7 @@ void periodicNearestLinePoint(int width, int height, LineAxis axis, const float*
                 windowAlongLine(width, reach, padded.data(), paddedOwner.data(),
                                 dist2.data() + r, owner.data() + r);
             }
+            if (rowsDone) rowsDone(y0, y1);
         },
         cancel);
 }

@@ -9,6 +9,7 @@
 // and break ties towards the smaller q. Separable, parallel over column strips and rows;
 // deterministic for any thread count (tests/procedural/test_distance_transform: brute force).
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "graph/cancel.h"
@@ -31,6 +32,9 @@ void periodicNearestSeed(int width, int height, const uint8_t* seed,
 // The points of one line are 1-D (a cyclic scan finds the nearest along the line), and the
 // transform across the lines is the parabola envelope over integer line positions, so the
 // result is exact. Per texel centre: squared distance and owner index (−1 without points).
+// rowsDone(y0, y1), when given, is called as soon as rows [y0, y1) of the result are final,
+// from the thread that computed them (while they are in its cache), possibly concurrently for
+// other rows; every row is passed exactly once.
 enum class LineAxis { Rows, Columns };
 struct LineTransformScratch {  // intermediate buffers, kept between calls by the caller
     std::vector<float> along;
@@ -39,7 +43,8 @@ struct LineTransformScratch {  // intermediate buffers, kept between calls by th
 void periodicNearestLinePoint(int width, int height, LineAxis axis, const float* offset,
                               std::vector<float>& dist2, std::vector<int32_t>& owner,
                               const CancelToken* cancel = nullptr,
-                              LineTransformScratch* scratch = nullptr);
+                              LineTransformScratch* scratch = nullptr,
+                              const std::function<void(int, int)>& rowsDone = {});
 
 // Signed shortest offset from a to b on a ring of n: in [-n/2, n/2).
 inline int wrapOffset(int a, int b, int n) {

@@ -4,6 +4,7 @@
 // for both line axes. Distances must be exact; owners must be among the nearest.
 #include <QtTest>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -78,7 +79,24 @@ void pointOf(int t, int width, LineAxis axis, const std::vector<float>& offsets,
 void checkLinePoints(int width, int height, LineAxis axis, const std::vector<float>& offsets) {
     std::vector<float> d2;
     std::vector<int32_t> owner;
-    periodicNearestLinePoint(width, height, axis, offsets.data(), d2, owner);
+    // rowsDone sees every row once, already final: a snapshot taken then equals the result.
+    std::vector<int> passes(size_t(height), 0);
+    std::vector<float> seenD2(size_t(width) * height);
+    std::vector<int32_t> seenOwner(seenD2.size());
+    periodicNearestLinePoint(width, height, axis, offsets.data(), d2, owner, nullptr, nullptr,
+                             [&](int y0, int y1) {
+        for (int y = y0; y < y1; ++y) {
+            ++passes[size_t(y)];  // rows are disjoint between concurrent calls
+            const size_t r = size_t(y) * width;
+            std::copy_n(d2.data() + r, width, seenD2.data() + r);
+            std::copy_n(owner.data() + r, width, seenOwner.data() + r);
+        }
+    });
+    for (int y = 0; y < height; ++y)
+        QVERIFY2(passes[size_t(y)] == 1, qPrintable(QString("row %1 passed %2 times")
+                                                        .arg(y).arg(passes[size_t(y)])));
+    QVERIFY(std::memcmp(seenD2.data(), d2.data(), d2.size() * sizeof(float)) == 0);
+    QVERIFY(seenOwner == owner);
     std::vector<int> list;
     for (int t = 0; t < width * height; ++t)
         if (!std::isnan(offsets[size_t(t)])) list.push_back(t);
