@@ -21,7 +21,7 @@ struct PortSpec {
     std::string name;
     PortType type = PortType::Image;
     bool optional = false;  // inputs only: the node computes without it
-    std::string description;
+    std::string description = {};  // "= {}": {name, type} initialisers need not list it (-Wextra)
 };
 
 // Graph-wide settings a node may depend on (declared in NodeDef::uses so the hash includes them).
@@ -47,7 +47,7 @@ struct NodeDef {
     std::string type;      // dotted id, e.g. "height.blur"
     std::string label;     // "Blur"
     std::string category;  // "Heightfield edit"
-    std::string description;
+    std::string description = {};  // "= {}": {name, type} initialisers need not list it (-Wextra)
     int version = 1;  // bump when the compute changes its results: invalidates cached values
     std::vector<PortSpec> inputs;
     std::vector<PortSpec> outputs;

@@ -41,7 +41,7 @@ inline mg::NodeRegistry makeTestRegistry() {
     {
         NodeDef d;
         d.type = "test.source";
-        d.outputs = {{"out", PortType::Image, false, ""}};
+        d.outputs = {{"out", PortType::Image}};
         d.params = {ParamSpec::floatParam("value", 1.0), ParamSpec::intParam("size", 4, 1, 4096)};
         d.compute = [img](ComputeContext& ctx) {
             countCompute(ctx.nodeId());
@@ -53,8 +53,8 @@ inline mg::NodeRegistry makeTestRegistry() {
     {
         NodeDef d;
         d.type = "test.scale";
-        d.inputs = {{"in", PortType::Image, false, ""}};
-        d.outputs = {{"out", PortType::Image, false, ""}};
+        d.inputs = {{"in", PortType::Image}};
+        d.outputs = {{"out", PortType::Image}};
         d.params = {ParamSpec::floatParam("factor", 2.0, -100, 100)};
         d.compute = [](ComputeContext& ctx) {
             countCompute(ctx.nodeId());
@@ -67,8 +67,8 @@ inline mg::NodeRegistry makeTestRegistry() {
     {
         NodeDef d;
         d.type = "test.add";
-        d.inputs = {{"a", PortType::Image, false, ""}, {"b", PortType::Image, true, ""}};
-        d.outputs = {{"out", PortType::Image, false, ""}};
+        d.inputs = {{"a", PortType::Image}, {"b", PortType::Image, true}};
+        d.outputs = {{"out", PortType::Image}};
         d.compute = [](ComputeContext& ctx) {
             countCompute(ctx.nodeId());
             Image out = *ctx.require<Image>("a");
@@ -81,8 +81,8 @@ inline mg::NodeRegistry makeTestRegistry() {
     {
         NodeDef d;
         d.type = "test.slow";
-        d.inputs = {{"in", PortType::Image, false, ""}};
-        d.outputs = {{"out", PortType::Image, false, ""}};
+        d.inputs = {{"in", PortType::Image}};
+        d.outputs = {{"out", PortType::Image}};
         d.params = {ParamSpec::intParam("ms", 2000, 0, 100000), ParamSpec::floatParam("add", 1.0)};
         d.compute = [](ComputeContext& ctx) {
             countCompute(ctx.nodeId());
@@ -101,15 +101,15 @@ inline mg::NodeRegistry makeTestRegistry() {
     {
         NodeDef d;
         d.type = "test.fail";
-        d.inputs = {{"in", PortType::Image, true, ""}};
-        d.outputs = {{"out", PortType::Image, false, ""}};
+        d.inputs = {{"in", PortType::Image, true}};
+        d.outputs = {{"out", PortType::Image}};
         d.compute = [](ComputeContext&) { throw Error("deliberate failure"); };
         r.add(d);
     }
     {
         NodeDef d;
         d.type = "test.sites";
-        d.outputs = {{"out", PortType::SiteSet, false, ""}};
+        d.outputs = {{"out", PortType::SiteSet}};
         d.compute = [](ComputeContext& ctx) { ctx.setOutput("out", std::make_shared<const mg::SiteSet>()); };
         r.add(d);
     }
@@ -117,7 +117,7 @@ inline mg::NodeRegistry makeTestRegistry() {
         NodeDef d;
         d.type = "test.noise";
         d.uses = UsesSeed | UsesWorkingSize;
-        d.outputs = {{"out", PortType::Image, false, ""}};
+        d.outputs = {{"out", PortType::Image}};
         d.params = {ParamSpec::intParam("seed", 0)};
         d.compute = [](ComputeContext& ctx) {
             const int n = ctx.settings().workingSize;
