@@ -47,7 +47,7 @@ struct NodeDef {
     std::string type;      // dotted id, e.g. "height.blur"
     std::string label;     // "Blur"
     std::string category;  // "Heightfield edit"
-    std::string description = {};  // "= {}": {name, type} initialisers need not list it (-Wextra)
+    std::string description;
     int version = 1;  // bump when the compute changes its results: invalidates cached values
     std::vector<PortSpec> inputs;
     std::vector<PortSpec> outputs;

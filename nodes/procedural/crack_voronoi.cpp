@@ -714,56 +714,56 @@ void borderDistance(int n, const CrossingTable& table, std::vector<float>& dista
     depthFactor.resize(size_t(n) * n);
     // Rows are combined as soon as the column transform has finished them (still in cache).
     const auto combineRows = [&](int y0, int y1) {
-            for (int y = y0; y < y1; ++y) {
-                for (int x = 0; x < n; ++x) {
-                    const size_t texel = size_t(y) * n + x;
-                    const float right = d2Right[texel], down = d2Down[texel];
-                    const bool useRight = right <= down;
-                    const int32_t s = useRight ? ownerRight[texel] : ownerDown[texel];
-                    if (s < 0) {
-                        distance[texel] = float(n);
-                        depthFactor[texel] = 1.0f;
-                        continue;
-                    }
-                    const float nearest = std::min(right, down);
-                    float best = nearest;
-                    const SampleRecord& sample =
-                        samples.records[size_t(useRight ? samples.rightSample[s]
-                                                        : samples.downSample[s])];
-                    float bestFactor = sample.depthFactor;
-                    if (nearest < kPolylineRefineDistance * kPolylineRefineDistance) {
-                        best = kInf;
-                        const int ox = wrapOffsetNear(x, sample.x, n);
-                        const int oy = wrapOffsetNear(y, sample.y, n);
-                        // The segments of the two squares that share the sample's edge: the
-                        // nearest point of the border lies on one of them to within the
-                        // tests' noise.
-                        const BorderSegment* seg = sample.segments;
-                        for (int side = 0; side < 2; ++side) {
-                            int i, j;
-                            sampleSquare(!useRight, side, i, j);
-                            // Texel centre relative to the square's origin.
-                            const float px = -float(ox + i), py = -float(oy + j);
-                            const int count = side == 0 ? sample.firstCount : sample.secondCount;
-                            for (int k = 0; k < count; ++k, ++seg) {
-                                const float wx = px - seg->ax, wy = py - seg->ay;
-                                const float t = std::min(
-                                    std::max((wx * seg->ex + wy * seg->ey) * seg->invLength2,
-                                             0.0f),
-                                    1.0f);
-                                const float qx = wx - t * seg->ex, qz = wy - t * seg->ey;
-                                const float d2 = qx * qx + qz * qz;
-                                const bool closer = d2 < best;
-                                best = closer ? d2 : best;
-                                bestFactor = closer ? seg->depthFactor : bestFactor;
-                            }
-                        }
-                        best = std::min(best, nearest);
-                    }
-                    distance[texel] = std::sqrt(best);
-                    depthFactor[texel] = bestFactor;
+        for (int y = y0; y < y1; ++y) {
+            for (int x = 0; x < n; ++x) {
+                const size_t texel = size_t(y) * n + x;
+                const float right = d2Right[texel], down = d2Down[texel];
+                const bool useRight = right <= down;
+                const int32_t s = useRight ? ownerRight[texel] : ownerDown[texel];
+                if (s < 0) {
+                    distance[texel] = float(n);
+                    depthFactor[texel] = 1.0f;
+                    continue;
                 }
+                const float nearest = std::min(right, down);
+                float best = nearest;
+                const SampleRecord& sample =
+                    samples.records[size_t(useRight ? samples.rightSample[s]
+                                                    : samples.downSample[s])];
+                float bestFactor = sample.depthFactor;
+                if (nearest < kPolylineRefineDistance * kPolylineRefineDistance) {
+                    best = kInf;
+                    const int ox = wrapOffsetNear(x, sample.x, n);
+                    const int oy = wrapOffsetNear(y, sample.y, n);
+                    // The segments of the two squares that share the sample's edge: the
+                    // nearest point of the border lies on one of them to within the
+                    // tests' noise.
+                    const BorderSegment* seg = sample.segments;
+                    for (int side = 0; side < 2; ++side) {
+                        int i, j;
+                        sampleSquare(!useRight, side, i, j);
+                        // Texel centre relative to the square's origin.
+                        const float px = -float(ox + i), py = -float(oy + j);
+                        const int count = side == 0 ? sample.firstCount : sample.secondCount;
+                        for (int k = 0; k < count; ++k, ++seg) {
+                            const float wx = px - seg->ax, wy = py - seg->ay;
+                            const float t = std::min(
+                                std::max((wx * seg->ex + wy * seg->ey) * seg->invLength2,
+                                         0.0f),
+                                1.0f);
+                            const float qx = wx - t * seg->ex, qz = wy - t * seg->ey;
+                            const float d2 = qx * qx + qz * qz;
+                            const bool closer = d2 < best;
+                            best = closer ? d2 : best;
+                            bestFactor = closer ? seg->depthFactor : bestFactor;
+                        }
+                    }
+                    best = std::min(best, nearest);
+                }
+                distance[texel] = std::sqrt(best);
+                depthFactor[texel] = bestFactor;
             }
+        }
     };
     periodicNearestLinePoint(n, n, LineAxis::Columns, table.downOffset.data(), d2Down, ownerDown,
                              cancel, &transform, combineRows);
@@ -1013,11 +1013,11 @@ __attribute__((target_clones("avx2", "default"))) void crackProfiles(
         const float* d = distance + c0;
         for (size_t k = 0; k < m; ++k) {
             f[k] = std::max(0.0f, factor[c0 + k]);
-            h[k] = std::max(1e-3f, c.halfWidth * std::sqrt(f[k]));  // crack half-width
+            h[k] = std::max(1e-3f, halfWidth * std::sqrt(f[k]));  // crack half-width
             u[k] = d[k] / h[k];
             // Cosine-weighted sky seen from the bottom of a groove of aspect depth/half-width a
             // is 1/sqrt(1 + a²); the profile fades it out to the plateau (below).
-            const float aspect = c.depth * std::sqrt(f[k]);
+            const float aspect = depth * std::sqrt(f[k]);
             bottom[k] = 1.0f / std::sqrt(1.0f + aspect * aspect);
         }
         if (c.gaussian) {

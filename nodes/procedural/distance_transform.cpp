@@ -386,9 +386,6 @@ float nearestPointOnLine(int n, const float* offset, float* distance2, int32_t* 
     return largest;
 }
 
-// nearestPointOnLine for every column at once, row by row in strips of columns (no transpose,
-// branch-free lanes), writing squared distances; owners are texel indices. Same arithmetic as
-// nearestPointOnLine, so the same bits. Returns the largest distance (∞ for an empty column).
 constexpr Ints8 kLaneIndex = {0, 1, 2, 3, 4, 5, 6, 7};
 
 // One strip of nearestPointAlongColumns: columns x0 … x0 + n − 1 (n ≤ kStripWidth); returns
@@ -494,6 +491,9 @@ __attribute__((target_clones("avx2", "default"))) float nearestPointAlongColumnS
     return *std::max_element(largest, largest + n);
 }
 
+// nearestPointOnLine for every column at once, row by row in strips of columns (no transpose,
+// branch-free lanes), writing squared distances; owners are texel indices. Same arithmetic as
+// nearestPointOnLine, so the same bits. Returns the largest distance (∞ for an empty column).
 float nearestPointAlongColumns(int width, int height, const float* offset, float* distance2,
                                int32_t* owner, const CancelToken* cancel) {
     float* distance = distance2;  // distances first, squared in the last sweep
