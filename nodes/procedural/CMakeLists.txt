@@ -5,7 +5,7 @@ target_sources(mesograph_nodes PRIVATE ${family_sources})
 # that are never negative: without errno bookkeeping those loops vectorise (sqrt is correctly
 # rounded either way: same bits).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sites.cpp
+    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sample_elimination.cpp
                                 ${CMAKE_CURRENT_SOURCE_DIR}/crack_voronoi.cpp
                                 TARGET_DIRECTORY mesograph_nodes
                                 PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -1,16 +1,15 @@
 #include "nodes/procedural/sites.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <numbers>
-#include <span>
 #include <string>
 
 #include "graph/error.h"
 #include "graph/parallel.h"
+#include "nodes/procedural/sample_elimination.h"
 
 namespace mg {
 
@@ -36,12 +35,6 @@ private:
 float wrapUnit(float t) {
     const float w = t - std::floor(t);
     return w >= 1.0f ? 0.0f : w;
-}
-
-// Shortest toroidal difference of coordinates in [0,1); symmetric: delta(a,b) == -delta(b,a).
-float torusDelta(float a, float b) {
-    const float d = a - b;
-    return d > 0.5f ? d - 1.0f : (d < -0.5f ? d + 1.0f : d);
 }
 
 // Densities ≤ 0, NaN and infinities count as 0 (written with compares only, so it vectorises).
@@ -150,11 +143,6 @@ struct DensitySampler {
     }
 };
 
-struct Neighbour {
-    int index;
-    float weight;
-};
-
 }  // namespace
 
 float hexagonalSpacing(int count) {
@@ -191,210 +179,10 @@ std::vector<glm::vec2> blueNoiseSamples(int count, const Image* density, uint64_
     if (cancel) cancel->checkCancelled();
     if (count >= candidates) return pos;
 
-    // 2. Toroidal grid of cells about r0 wide; the candidates are copied in cell order so a
-    //    row of cells is one contiguous range (cache friendly, no per-cell indirection).
-    const int grid = std::clamp(int(1.0f / r0), 1, 2048);
-    const float gridF = float(grid);
-    std::vector<int> cellStart(size_t(grid) * grid + 1, 0);
-    auto cellCoord = [&](float t) { return std::min(int(t * gridF), grid - 1); };
-    std::vector<int> cellOfCandidate(static_cast<size_t>(candidates));
-    for (int i = 0; i < candidates; ++i) {
-        const glm::vec2 p = pos[size_t(i)];
-        cellOfCandidate[size_t(i)] = cellCoord(p.y) * grid + cellCoord(p.x);
-        ++cellStart[size_t(cellOfCandidate[size_t(i)]) + 1];
-    }
-    for (size_t c = 1; c < cellStart.size(); ++c) cellStart[c] += cellStart[c - 1];
-    std::vector<float> sortedX(static_cast<size_t>(candidates)), sortedY(sortedX.size()),
-        sortedR(sortedX.size());
-    std::vector<int> sortedIndex(sortedX.size());
-    {
-        std::vector<int> fill(cellStart.begin(), cellStart.end() - 1);
-        for (int i = 0; i < candidates; ++i) {
-            const int k = fill[size_t(cellOfCandidate[size_t(i)])]++;
-            sortedX[size_t(k)] = pos[size_t(i)].x;
-            sortedY[size_t(k)] = pos[size_t(i)].y;
-            sortedR[size_t(k)] = radius[size_t(i)];
-            sortedIndex[size_t(k)] = i;
-        }
-    }
-
-    // 3. Pair weights w_ij = (1 − d̂/(2r))^8 for d < 2r, r = min(r_i, r_j) (so both members
-    //    of a pair find it within their own radius: symmetric and bounded search), with
-    //    Yuksel's weight limiting d̂ = max(d, 2·r_min), r_min = r·β·(1 − (N/M)^γ).
-    constexpr float kBeta = 0.65f, kGamma = 1.5f;  // kAlpha = 8, unrolled below
-    const float limitFactor = kBeta * (1.0f - std::pow(float(count) / float(candidates), kGamma));
-    // Neighbour lists are built per chunk of candidates in parallel and used in place: candidate
-    // i's neighbours are chunkLists[i / kChunk][begin[i], begin[i] + its count). Its weight is
-    // the sum over its list in list order (cell order of the neighbours): fixed, so identical
-    // for any thread count.
-    constexpr int kChunk = 512;
-    const int chunks = (candidates + kChunk - 1) / kChunk;
-    std::vector<std::vector<Neighbour>> chunkLists(static_cast<size_t>(chunks));
-    std::vector<std::vector<int>> chunkCounts(static_cast<size_t>(chunks));
-    std::vector<int> begin(static_cast<size_t>(candidates), 0);
-    std::vector<float> weights(size_t(candidates), 0.0f);
-    parallelFor(
-        0, chunks, 1,
-        [&](int64_t c0, int64_t c1) {
-            for (int64_t c = c0; c < c1; ++c) {
-                auto& list = chunkLists[size_t(c)];
-                auto& counts = chunkCounts[size_t(c)];
-                list.reserve(size_t(kChunk) * 24);
-                thread_local std::vector<float> pairRadius;  // r of each pair found
-                pairRadius.clear();
-                const int i0 = int(c) * kChunk, i1 = std::min(candidates, i0 + kChunk);
-                for (int i = i0; i < i1; ++i) {
-                    const float px = pos[size_t(i)].x, py = pos[size_t(i)].y;
-                    const float ri = radius[size_t(i)];
-                    const size_t before = list.size();
-                    // Cells overlapping [p − 2r_i, p + 2r_i], wrapped; a range as wide as the
-                    // grid visits every column/row once.
-                    const int xa = int(std::floor((px - 2.0f * ri) * gridF));
-                    const int xb = int(std::floor((px + 2.0f * ri) * gridF));
-                    const int ya = int(std::floor((py - 2.0f * ri) * gridF));
-                    const int yb = int(std::floor((py + 2.0f * ri) * gridF));
-                    const bool allX = xb - xa + 1 >= grid, allY = yb - ya + 1 >= grid;
-                    // offX/offY shift the scanned cells by a whole tile where the range
-                    // crossed the border; (p − q) + off negates exactly when i and j swap, so
-                    // both members of a pair compute the same distance. A range covering the
-                    // whole grid uses the general shortest toroidal difference instead.
-                    // Every scanned candidate is written and kept only if it is a neighbour
-                    // (the count advances by the test): no branch to mispredict.
-                    auto scan = [&](int begin, int end, float offX, float offY, bool general) {
-                        size_t n = list.size();
-                        list.resize(n + size_t(end - begin));
-                        pairRadius.resize(list.size());
-                        for (int k = begin; k < end; ++k) {
-                            const float r = std::min(ri, sortedR[size_t(k)]);
-                            const float dx = general ? torusDelta(px, sortedX[size_t(k)])
-                                                     : (px - sortedX[size_t(k)]) + offX;
-                            const float dy = general ? torusDelta(py, sortedY[size_t(k)])
-                                                     : (py - sortedY[size_t(k)]) + offY;
-                            const float d2 = dx * dx + dy * dy;
-                            const int j = sortedIndex[size_t(k)];
-                            list[n] = {j, d2};  // the weight follows below
-                            pairRadius[n] = r;
-                            n += size_t((d2 < 4.0f * r * r) & (j != i));
-                        }
-                        list.resize(n);
-                        pairRadius.resize(n);
-                    };
-                    const bool general = allX || allY;
-                    for (int gy = allY ? 0 : ya; gy <= (allY ? grid - 1 : yb); ++gy) {
-                        const int wy = wrapIndex(gy, grid);
-                        const float offY = gy < 0 ? 1.0f : (gy >= grid ? -1.0f : 0.0f);
-                        const size_t rowBase = size_t(wy) * size_t(grid);
-                        auto rowRange = [&](int x0, int x1, float offX) {  // columns [x0, x1]
-                            scan(cellStart[rowBase + size_t(x0)],
-                                 cellStart[rowBase + size_t(x1) + 1], offX, offY, general);
-                        };
-                        if (allX) {
-                            rowRange(0, grid - 1, 0.0f);
-                        } else if (xa < 0) {
-                            rowRange(xa + grid, grid - 1, 1.0f);
-                            rowRange(0, xb, 0.0f);
-                        } else if (xb >= grid) {
-                            rowRange(xa, grid - 1, 0.0f);
-                            rowRange(0, xb - grid, -1.0f);
-                        } else {
-                            rowRange(xa, xb, 0.0f);
-                        }
-                    }
-                    counts.push_back(int(list.size() - before));
-                }
-                // The weights in a pass of their own: square root and divide vectorise there.
-                for (size_t k = 0; k < list.size(); ++k) {
-                    const float r = pairRadius[k];
-                    const float d = std::max(std::sqrt(list[k].weight), 2.0f * r * limitFactor);
-                    const float t = 1.0f - d / (2.0f * r);
-                    const float t2 = t * t, t4 = t2 * t2;
-                    list[k].weight = t4 * t4;  // t^kAlpha
-                }
-                int offset = 0;
-                for (size_t local = 0; local < counts.size(); ++local) {
-                    const int i = i0 + int(local);
-                    begin[size_t(i)] = offset;
-                    float sum = 0.0f;
-                    for (int k = offset; k < offset + counts[local]; ++k) sum += list[size_t(k)].weight;
-                    weights[size_t(i)] = sum;
-                    offset += counts[local];
-                }
-            }
-        },
-        cancel);
-
-    auto neighboursOf = [&](int i) {
-        const auto& list = chunkLists[size_t(i / kChunk)];
-        const int b = begin[size_t(i)], n = chunkCounts[size_t(i / kChunk)][size_t(i % kChunk)];
-        return std::span<const Neighbour>(list.data() + b, size_t(n));
-    };
-
-    // 4. Eliminate the most crowded sample until `count` remain: an indexed max-heap on
-    //    (weight, index), so the sample eliminated is always the one with the largest current
-    //    weight (ties: the larger index). Weights only decrease: a neighbour's entry sifts down.
-    //    Each entry is one 64-bit key, the weight's bits made order-preserving above the
-    //    index, so one unsigned compare orders (weight, index) and the child choice needs no
-    //    branch; siblings share a cache line.
-    auto key = [](float weight, int index) {
-        const uint32_t bits = std::bit_cast<uint32_t>(weight);
-        const uint32_t ordered = bits & 0x80000000u ? ~bits : bits | 0x80000000u;
-        return uint64_t(ordered) << 32 | uint32_t(index);
-    };
-    auto weightOf = [](uint64_t k) {
-        const uint32_t ordered = uint32_t(k >> 32);
-        return std::bit_cast<float>(ordered & 0x80000000u ? ordered & 0x7FFFFFFFu : ~ordered);
-    };
-    auto indexOf = [](uint64_t k) { return int(uint32_t(k)); };
-    std::vector<uint64_t> heap(static_cast<size_t>(candidates));
-    std::vector<int> slotOf(heap.size());  // −1 once eliminated
-    int heapSize = candidates;
-    // Four children per node (half the depth); the largest of four is chosen with selects.
-    auto siftDown = [&](int slot) {
-        const uint64_t item = heap[size_t(slot)];
-        for (;;) {
-            const int first = 4 * slot + 1;
-            if (first >= heapSize) break;
-            int best = first;
-            uint64_t bestKey = heap[size_t(first)];
-            if (first + 3 < heapSize) {
-                for (int c = first + 1; c < first + 4; ++c) {
-                    const uint64_t k = heap[size_t(c)];
-                    const bool larger = k > bestKey;
-                    best = larger ? c : best;
-                    bestKey = larger ? k : bestKey;
-                }
-            } else {
-                for (int c = first + 1; c < heapSize; ++c)
-                    if (heap[size_t(c)] > bestKey) best = c, bestKey = heap[size_t(c)];
-            }
-            if (bestKey <= item) break;
-            heap[size_t(slot)] = bestKey;
-            slotOf[size_t(indexOf(bestKey))] = slot;
-            slot = best;
-        }
-        heap[size_t(slot)] = item;
-        slotOf[size_t(indexOf(item))] = slot;
-    };
-    for (int i = 0; i < candidates; ++i) heap[size_t(i)] = key(weights[size_t(i)], i), slotOf[size_t(i)] = i;
-    for (int slot = (candidates - 2) / 4; slot >= 0; --slot) siftDown(slot);
-    while (heapSize > count) {
-        const int victim = indexOf(heap[0]);
-        slotOf[size_t(victim)] = -1;
-        heap[0] = heap[size_t(--heapSize)];
-        siftDown(0);
-        for (const Neighbour& n : neighboursOf(victim)) {
-            const int slot = slotOf[size_t(n.index)];
-            if (slot < 0) continue;
-            heap[size_t(slot)] = key(weightOf(heap[size_t(slot)]) - n.weight, n.index);
-            siftDown(slot);
-        }
-    }
-    if (cancel) cancel->checkCancelled();
-
+    // 2. Eliminate the most crowded candidates until `count` remain.
     std::vector<glm::vec2> kept;
     kept.reserve(static_cast<size_t>(count));
-    for (int i = 0; i < candidates; ++i)
-        if (slotOf[size_t(i)] >= 0) kept.push_back(pos[size_t(i)]);
+    for (int i : eliminateSamples(pos, radius, count, cancel)) kept.push_back(pos[size_t(i)]);
     return kept;
 }
 
