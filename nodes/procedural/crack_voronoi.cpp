@@ -526,7 +526,6 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label,
     const size_t count = size_t(n) * n;
     const float none = std::numeric_limits<float>::quiet_NaN();
     table.rows.resize(n);
-    for (auto& row : table.rows) row.clear();  // keeps the capacity of a reused table
     table.right.resize(count);  // every texel is written below
     table.down.resize(count);
     table.rightOffset.resize(count);
@@ -537,7 +536,11 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label,
             for (int y = y0; y < y1; ++y) {
                 const int32_t* row = label.data() + size_t(y) * n;
                 const int32_t* below = label.data() + size_t(wrapNear(y + 1, n)) * n;
-                std::vector<Crossing>& list = table.rows[y];
+                // Filled as a local vector (keeping the row's capacity): the vector objects
+                // of neighbouring rows share cache lines, and growing them in place from two
+                // threads turns appends into cache-line transfers.
+                std::vector<Crossing> list = std::move(table.rows[y]);
+                list.clear();
                 for (int x = 0; x < n; ++x) {
                     const int a = row[x];
                     const int right = row[x + 1 < n ? x + 1 : 0], down = below[x];
@@ -570,6 +573,7 @@ void findCrossings(const SiteGeometry& g, const std::vector<int32_t>& label,
                         if (list.back().strength == 1.0f) table.downOffset[texel] = list.back().ry;
                     }
                 }
+                table.rows[y] = std::move(list);
             }
         },
         cancel);
@@ -629,7 +633,7 @@ void buildSampleBorders(int n, const CrossingTable& table, SampleBorders& border
         [&](int y0, int y1) {
             std::vector<uint32_t> first;  // per record of the row: its first segment
             for (int y = y0; y < y1; ++y) {
-                std::vector<BorderSegment>& list = borders.rows[y];
+                std::vector<BorderSegment> list = std::move(borders.rows[y]);  // as above
                 list.clear();
                 first.clear();
                 SampleRecord* records = borders.records.data() + borders.rowStart[y];
@@ -662,6 +666,7 @@ void buildSampleBorders(int n, const CrossingTable& table, SampleBorders& border
                 }
                 for (size_t k = 0; k < table.rows[y].size(); ++k)
                     records[k].segments = list.data() + first[k];
+                borders.rows[y] = std::move(list);  // moving keeps the data where it is
             }
         },
         cancel);
