@@ -15,7 +15,10 @@ void setThreadCount(int n);
 int threadCount();
 
 // Calls body(begin, end) on disjoint sub-ranges covering [begin, end), each at most `grain`
-// long, possibly concurrently. Returns when all are done. Nested calls from inside a body run
+// long, possibly concurrently. Returns when all are done. Each thread starts on its own
+// contiguous share of the range (the calling thread on the first) and helps with the others'
+// once it is through, so successive passes over the same range find most of their data in the
+// cache of the thread that wrote it. Nested calls from inside a body run
 // serially on the calling thread. If `cancel` is given it is polled between chunks and
 // Cancelled is thrown after the running chunks finish. Exceptions from bodies are rethrown.
 void parallelFor(int64_t begin, int64_t end, int64_t grain,

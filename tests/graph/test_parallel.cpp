@@ -1,6 +1,7 @@
 // The thread pool: full coverage of ranges, nesting, exceptions, cancellation, thread counts.
 #include <QtTest>
 #include <atomic>
+#include <chrono>
 #include <set>
 #include <thread>
 
@@ -22,6 +23,27 @@ private slots:
                 for (int64_t i = a; i < b; ++i) hits[i]++;
             });
             for (auto& h : hits) QCOMPARE(h.load(), 1);
+        }
+    }
+
+    void runsAreSharedOutWhenOneSideIsSlow() {
+        // Each participant starts on its own run of chunks and takes the others' from the back
+        // once it runs out: whichever thread is slow, every chunk runs exactly once, also with
+        // fewer chunks than threads.
+        const auto caller = std::this_thread::get_id();
+        for (int threads : {2, 3, 5}) {
+            setThreadCount(threads);
+            for (bool callerSlow : {true, false}) {
+                for (int chunks : {1, 2, 7, 64}) {
+                    std::vector<std::atomic<int>> hits(static_cast<size_t>(chunks));
+                    parallelFor(0, chunks, 1, [&](int64_t a, int64_t) {
+                        if ((std::this_thread::get_id() == caller) == callerSlow)
+                            std::this_thread::sleep_for(std::chrono::microseconds(300));
+                        hits[size_t(a)]++;
+                    });
+                    for (auto& h : hits) QCOMPARE(h.load(), 1);
+                }
+            }
         }
     }
 
