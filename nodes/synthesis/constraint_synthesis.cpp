@@ -716,23 +716,19 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         const int Wl = lw[l], Hl = lh[l], h = level.spacing;
         const size_t Nl = size_t(Wl) * Hl;
 
-        // Upsample the coarser level's coordinates (or start from the origin), then jitter.
-        current.assign(Nl, 0);
-        if (l < levelCount - 1) {
-            const int cw = lw[l + 1];
-            parallelForRows(Hl, [&](int y0, int y1) {
-                for (int y = y0; y < y1; ++y)
-                    for (int x = 0; x < Wl; ++x) {
-                        const uint32_t parent = coarser[size_t(y / 2) * cw + x / 2];
-                        current[size_t(y) * Wl + x] = src.shift(parent, (x & 1) * h, (y & 1) * h);
-                    }
-            }, nullptr, 32);
-        }
-        if (params.jitter > 0) {
-            const float amplitude = float(h) * params.jitter;
-            parallelForRows(Hl, [&](int y0, int y1) {
-                for (int y = y0; y < y1; ++y)
-                    for (int x = 0; x < Wl; ++x) {
+        // Upsample the coarser level's coordinates (or start from the origin), then jitter, in
+        // one pass.
+        current.resize(Nl);
+        const bool upsample = l < levelCount - 1;
+        const float amplitude = float(h) * params.jitter;
+        const int cw = upsample ? lw[l + 1] : 0;
+        parallelForRows(Hl, [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y)
+                for (int x = 0; x < Wl; ++x) {
+                    uint32_t c = 0;
+                    if (upsample)
+                        c = src.shift(coarser[size_t(y / 2) * cw + x / 2], (x & 1) * h, (y & 1) * h);
+                    if (params.jitter > 0) {
                         const uint64_t r =
                             splitmix(params.seed ^ splitmix(uint64_t(l) << 48 ^
                                                             uint64_t(y) << 24 ^ uint64_t(x)));
@@ -740,11 +736,11 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                         const float zy = float((r >> 32) & 0xFFFFFF) / float(0xFFFFFF) * 2.0f - 1.0f;
                         const int du = int(std::floor(amplitude * zx + 0.5f));
                         const int dv = int(std::floor(amplitude * zy + 0.5f));
-                        uint32_t& c = current[size_t(y) * Wl + x];
                         c = src.shift(c, du, dv);
                     }
-            }, nullptr, 32);
-        }
+                    current[size_t(y) * Wl + x] = c;
+                }
+        }, nullptr, 32);
 
         LevelView view;
         view.src = src;
@@ -763,11 +759,12 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.exhaustive = params.exhaustive;
 
         // Guidance bins of the target texels, by their leading appearance components.
+        // (computed together with the target's runtime projection below, row by row).
         bins.resize(Nl);
-        parallelFor(0, int64_t(Nl), 4096, [&](int64_t i0, int64_t i1) {
-            for (int64_t i = i0; i < i1; ++i)
-                bins[size_t(i)] = guidanceBinOf(level, pre.params.guidanceBins, view.T + i * DP);
-        });
+        const auto binRows = [&](int y0, int y1) {
+            for (size_t i = size_t(y0) * Wl; i < size_t(y1) * Wl; ++i)
+                bins[i] = guidanceBinOf(level, pre.params.guidanceBins, view.T + i * DP);
+        };
         view.bin = bins.data();
 
         // The runtime projection as [sample][input][output] with zero padding: it projects
@@ -796,10 +793,12 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                 DP == 8 ? (RP == 8 ? projectTargetRows<8, 8> : projectTargetRows<8, 16>)
                         : (RP == 8 ? projectTargetRows<16, 8> : projectTargetRows<16, 16>);
             parallelForRows(Hl, [&](int y0, int y1) {
+                binRows(y0, y1);
                 project(view, targetRuntime.data(), y0, y1);
             }, cancel, 16);
             view.Tq = targetRuntime.data();
         } else {
+            parallelForRows(Hl, binRows, cancel, 16);
             sourceOffsetFloats.resize(offsets.size());
             for (size_t o = 0; o < offsets.size(); ++o)
                 sourceOffsetFloats[o] =
