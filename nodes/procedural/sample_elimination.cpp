@@ -88,12 +88,7 @@ struct ScanRange {
     float offX, offY;
 };
 
-// The ranges of grid candidates in the cells overlapping [p − reach, p + reach]², wrapped. A
-// range crossing the tile border carries the whole-tile shift (offX, offY) that brings its
-// candidates next to p: (p − q) + off negates exactly when the pair swaps, so both members
-// compute the same distance. Returns true when the square covers the whole grid along an axis:
-// then every cell is listed once and distances need the general toroidal difference.
-constexpr float kSlack = 1e-6f;  // tile units
+constexpr float kSlack = 1e-6f;  // tile units: widens the scanned disc against rounding
 
 // floor() for |t| < 2³¹ in four instructions (the baseline x86-64 target has no rounding
 // instruction: std::floor is a long sequence there).
@@ -102,6 +97,12 @@ int floorToInt(float t) {
     return i - int(t < float(i));
 }
 
+// The ranges of grid candidates in the cells that reach into the disc of radius `reach` around
+// p (row by row, within [p − reach, p + reach]²), wrapped. A
+// range crossing the tile border carries the whole-tile shift (offX, offY) that brings its
+// candidates next to p: (p − q) + off negates exactly when the pair swaps, so both members
+// compute the same distance. Returns true when the square covers the whole grid along an axis:
+// then every cell is listed once and distances need the general toroidal difference.
 bool rangesAround(const CellGrid& grid, float px, float py, float reach,
                   std::vector<ScanRange>& ranges) {
     const int n = grid.size;
@@ -123,8 +124,8 @@ bool rangesAround(const CellGrid& grid, float px, float py, float reach,
             continue;
         }
         // Only the cells of this row that reach into the disc of radius `reach` around p
-        // (slightly widened so rounding never drops a candidate): a quarter fewer visits than
-        // the square.
+        // (slightly widened so rounding never drops a candidate): 13 % fewer visits than the
+        // square.
         const float below = float(gy) / grid.sizeF - py, above = py - float(gy + 1) / grid.sizeF;
         const float dy = std::max(0.0f, std::max(below, above) - kSlack);
         const float halfWidth = std::sqrt(std::max(0.0f, reach * reach - dy * dy)) + kSlack;
