@@ -98,11 +98,11 @@ int floorToInt(float t) {
 }
 
 // The ranges of grid candidates in the cells that reach into the disc of radius `reach` around
-// p (row by row, within [p − reach, p + reach]²), wrapped. A
-// range crossing the tile border carries the whole-tile shift (offX, offY) that brings its
-// candidates next to p: (p − q) + off negates exactly when the pair swaps, so both members
-// compute the same distance. Returns true when the square covers the whole grid along an axis:
-// then every cell is listed once and distances need the general toroidal difference.
+// p (row by row, within [p − reach, p + reach]²), wrapped. A range crossing the tile border
+// carries the whole-tile shift (offX, offY) that brings its candidates next to p: (p − q) + off
+// negates exactly when the pair swaps, so both members compute the same distance. Returns true
+// when the square covers the whole grid along an axis: then every cell is listed once and
+// distances need the general toroidal difference.
 bool rangesAround(const CellGrid& grid, float px, float py, float reach,
                   std::vector<ScanRange>& ranges) {
     const int n = grid.size;
