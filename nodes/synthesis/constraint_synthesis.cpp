@@ -758,8 +758,8 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.penalty = penalty;
         view.exhaustive = params.exhaustive;
 
-        // Guidance bins of the target texels, by their leading appearance components.
-        // (computed together with the target's runtime projection below, row by row).
+        // Guidance bins of the target texels, by their leading appearance components, computed
+        // row by row in the same pass as the target's runtime projection (below).
         bins.resize(Nl);
         const auto binRows = [&](int y0, int y1) {
             for (size_t i = size_t(y0) * Wl; i < size_t(y1) * Wl; ++i)

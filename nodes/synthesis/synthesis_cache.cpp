@@ -54,12 +54,14 @@ public:
         pos_ += sizeof v;
         return v;
     }
-    template <typename T>
-    std::vector<T> getArray(size_t maxCount) {
+    // Into a std::vector, or another vector type such as an Image's PixelBuffer (read in
+    // place instead of copied over).
+    template <typename T, typename Vector = std::vector<T>>
+    Vector getArray(size_t maxCount) {
         const uint64_t count = get<uint64_t>();
         if (count > maxCount) throw Invalid{};
         need(count * sizeof(T));
-        std::vector<T> v(count);
+        Vector v(count);
         std::memcpy(v.data(), p_ + pos_, count * sizeof(T));
         pos_ += count * sizeof(T);
         return v;
@@ -218,9 +220,9 @@ std::optional<SynthesisSource> deserializeSynthesisSource(const std::string& byt
         for (int c = 0; c < C; ++c) names.push_back(r.getString());
         s.sourceAppearance = Image(W, H, names);
         const size_t N = size_t(W) * H;
-        auto pixels = r.getArray<float>(N * C);
+        PixelBuffer pixels = r.getArray<float, PixelBuffer>(N * C);
         if (pixels.size() != N * C) return std::nullopt;
-        s.sourceAppearance.pixels().assign(pixels.begin(), pixels.end());
+        s.sourceAppearance.pixels() = std::move(pixels);
 
         SynthesisPrecompute& p = s.precompute;
         p.width = r.get<int32_t>();
