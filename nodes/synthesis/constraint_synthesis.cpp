@@ -219,6 +219,17 @@ void buildGuidanceTable(SynthesisLevel& level, const SynthesisPrecompute& pre) {
     }
 }
 
+// SynthesisLevel::kCoherenceIndex and guidanceIndex from the packed tables.
+void buildIndexTables(SynthesisLevel& level, const SynthesisPrecompute& pre) {
+    const SourceTorus src{pre.width, pre.height};
+    const auto toIndices = [&](const std::vector<uint32_t>& coords, std::vector<int32_t>& out) {
+        out.resize(coords.size());
+        for (size_t i = 0; i < coords.size(); ++i) out[i] = src.index(coords[i]);
+    };
+    toIndices(level.kCoherence, level.kCoherenceIndex);
+    toIndices(level.guidanceTable, level.guidanceIndex);
+}
+
 // ---- the per-level view the correction kernels read
 
 struct LevelView {
@@ -228,6 +239,8 @@ struct LevelView {
     const float* R = nullptr;       // source runtime vectors, N × RP (compact)
     const uint32_t* K = nullptr;    // k-coherence sets
     const uint32_t* G = nullptr;    // guidance table
+    const int32_t* KI = nullptr;    // the sets as texel indices (compact)
+    const int32_t* GI = nullptr;    // the guidance table as texel indices (compact)
     int M = 0;                      // guidance entries per bin
     int Wl = 0, Hl = 0;             // target level size
     const float* T = nullptr;       // target level, Nl × DP
@@ -311,41 +324,55 @@ template <int DP, int RP>
         samples[o] = L.E + size_t(L.src.index(nb[o])) * DP;
         __builtin_prefetch(samples[o]);
     }
-    uint32_t bases[kCompactSamples];
+    // The distinct candidate bases, as source texel indices (so are the candidates below).
+    int32_t bases[kCompactSamples];
     int baseCount = 0;
-    for (int o = 0; o < kCompactSamples; ++o)
-        addBase<RP>(L, L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o]), bases,
-                    baseCount);
-    const uint32_t* guide = guidanceCandidates<RP>(L, x, y);
+    for (int o = 0; o < kCompactSamples; ++o) {
+        const int32_t base =
+            L.src.index(L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o]));
+        bool seen = false;
+        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
+        if (seen) continue;
+        bases[baseCount++] = base;
+        __builtin_prefetch(L.KI + size_t(base) * L.k);
+        __builtin_prefetch(L.R + size_t(base) * RP);
+    }
+    const int32_t* guide = L.GI + size_t(L.bin[size_t(y) * W + x]) * L.M;
+    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(guide[m]) * RP);
 
     float q[RP];
     projectRuntime<DP, RP>(L, samples, kCompactSamples, q);
     const float* tq = L.Tq + (size_t(y) * W + x) * RP;
     const float g = L.guidance, ng = 1.0f - g;
-    for (int r = 0; r < RP; ++r) q[r] = ng * q[r] + g * tq[r];
+    for (int r = 0; r < RP; r += 8) {
+        Floats8 qr, tr;
+        loadLanes(qr, q + r);
+        loadLanes(tr, tq + r);
+        storeLanes(q + r, qr * ng + tr * g);
+    }
 
     // The coherent candidates' runtime vectors, now that their sets have arrived.
     for (int b = 0; b < baseCount; ++b) {
-        const uint32_t* set = L.K + size_t(L.src.index(bases[b])) * L.k;
-        for (int j = 1; j < L.k; ++j) __builtin_prefetch(L.R + size_t(L.src.index(set[j])) * RP);
+        const int32_t* set = L.KI + size_t(bases[b]) * L.k;
+        for (int j = 1; j < L.k; ++j) __builtin_prefetch(L.R + size_t(set[j]) * RP);
     }
 
     float best = INFINITY;
-    uint32_t bestCoord = nb[0];
-    auto evaluate = [&](uint32_t c, float factor) {
-        const float d = hsum(squaredDistance8<RP>(q, L.R + size_t(L.src.index(c)) * RP)) * factor;
+    int32_t bestIndex = -1;
+    auto evaluate = [&](int32_t c, float factor) {
+        const float d = hsum(squaredDistance8<RP>(q, L.R + size_t(c) * RP)) * factor;
         if (d < best) {
             best = d;
-            bestCoord = c;
+            bestIndex = c;
         }
     };
     for (int b = 0; b < baseCount; ++b) {
         evaluate(bases[b], 1.0f);
-        const uint32_t* set = L.K + size_t(L.src.index(bases[b])) * L.k;
+        const int32_t* set = L.KI + size_t(bases[b]) * L.k;
         for (int j = 1; j < L.k; ++j) evaluate(set[j], L.penalty);
     }
     for (int m = 0; m < L.M; ++m) evaluate(guide[m], L.penalty);
-    return bestCoord;
+    return bestIndex < 0 ? nb[0] : pack(bestIndex % L.src.W, bestIndex / L.src.W);
 }
 
 // The window kernels compare w×w×D vectors (the paper's 200-D for 5×5 × 8) exactly, but first
@@ -551,7 +578,9 @@ size_t SynthesisPrecompute::memoryBytes() const {
     for (const auto& l : levels)
         bytes += (l.appearance.size() + l.runtime.size() + l.runtimePca.basis.size()) *
                      sizeof(float) +
-                 (l.kCoherence.size() + l.guidanceTable.size()) * sizeof(uint32_t);
+                 (l.kCoherence.size() + l.guidanceTable.size() + l.kCoherenceIndex.size() +
+                  l.guidanceIndex.size()) *
+                     sizeof(uint32_t);
     return bytes;
 }
 
@@ -602,6 +631,10 @@ void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppear
             maxNorm2 = std::max(maxNorm2, t);
         }
         level.maxTexelNorm = std::sqrt(maxNorm2);
+        // After a cache load (the sets given); precomputeSynthesis builds them with the sets.
+        if (!level.kCoherence.empty() &&
+            pre.params.neighbourhood == SynthesisNeighbourhood::Compact)
+            buildIndexTables(level, pre);
         if (cancel) cancel->checkCancelled();
     }
 }
@@ -655,6 +688,7 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
         level.kCoherence.resize(sets.size());
         for (size_t i = 0; i < sets.size(); ++i)
             level.kCoherence[i] = pack(sets[i] % W, sets[i] / W);
+        if (params.neighbourhood == SynthesisNeighbourhood::Compact) buildIndexTables(level, pre);
         if (progress) progress(float(l + 1) / float(levelCount));
     }
     return pre;
@@ -750,6 +784,8 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.R = level.runtime.data();
         view.K = level.kCoherence.data();
         view.G = level.guidanceTable.data();
+        view.KI = level.kCoherenceIndex.data();
+        view.GI = level.guidanceIndex.data();
         view.M = pre.params.guidanceEntries;
         view.Wl = Wl;
         view.Hl = Hl;
