@@ -5,18 +5,11 @@
 #include <string>
 
 #include "graph/error.h"
+#include "graph/lanes8.h"
 #include "graph/parallel.h"
 
 namespace mg {
 namespace {
-
-// Eight floats: GCC/Clang vector extensions compile to SSE or AVX without intrinsics. The
-// type is only 4-byte aligned and may alias floats, so it reads and writes unaligned rows
-// (as _mm256_loadu_ps does); it is never passed by value, which keeps the ABI out of it.
-typedef float Float8 __attribute__((vector_size(32), aligned(4), may_alias));
-
-inline const Float8* vec8(const float* p) { return reinterpret_cast<const Float8*>(p); }
-inline Float8* vec8(float* p) { return reinterpret_cast<Float8*>(p); }
 
 // dst[x] = w[0]·centre[x] + Σ_{k=1..r} w[k]·(lo[k][x] + hi[k][x]) for x in [0, n), where lo[k]
 // and hi[k] are the rows (or row positions) at offsets −k and +k. The horizontal taps pass shifted
@@ -31,27 +24,46 @@ __attribute__((target_clones("avx2", "default"))) void convolveSymmetric(
     int x = 0;
     // Four independent accumulators hide the add latency and share the per-tap loads.
     for (; x + 32 <= n; x += 32) {
-        const Float8* c = vec8(centre + x);
-        Float8 a0 = w[0] * c[0], a1 = w[0] * c[1], a2 = w[0] * c[2], a3 = w[0] * c[3];
+        Floats8 a0, a1, a2, a3;
+        loadLanes(a0, centre + x);
+        loadLanes(a1, centre + x + 8);
+        loadLanes(a2, centre + x + 16);
+        loadLanes(a3, centre + x + 24);
+        a0 = w[0] * a0;
+        a1 = w[0] * a1;
+        a2 = w[0] * a2;
+        a3 = w[0] * a3;
         for (int k = 1; k <= r; ++k) {
-            const Float8* l = vec8(lo[k] + x);
-            const Float8* h = vec8(hi[k] + x);
+            Floats8 l0, l1, l2, l3, h0, h1, h2, h3;
+            loadLanes(l0, lo[k] + x);
+            loadLanes(l1, lo[k] + x + 8);
+            loadLanes(l2, lo[k] + x + 16);
+            loadLanes(l3, lo[k] + x + 24);
+            loadLanes(h0, hi[k] + x);
+            loadLanes(h1, hi[k] + x + 8);
+            loadLanes(h2, hi[k] + x + 16);
+            loadLanes(h3, hi[k] + x + 24);
             const float wk = w[k];
-            a0 += wk * (l[0] + h[0]);
-            a1 += wk * (l[1] + h[1]);
-            a2 += wk * (l[2] + h[2]);
-            a3 += wk * (l[3] + h[3]);
+            a0 += wk * (l0 + h0);
+            a1 += wk * (l1 + h1);
+            a2 += wk * (l2 + h2);
+            a3 += wk * (l3 + h3);
         }
-        Float8* d = vec8(dst + x);
-        d[0] = a0;
-        d[1] = a1;
-        d[2] = a2;
-        d[3] = a3;
+        storeLanes(dst + x, a0);
+        storeLanes(dst + x + 8, a1);
+        storeLanes(dst + x + 16, a2);
+        storeLanes(dst + x + 24, a3);
     }
     for (; x + 8 <= n; x += 8) {
-        Float8 acc = w[0] * *vec8(centre + x);
-        for (int k = 1; k <= r; ++k) acc += w[k] * (*vec8(lo[k] + x) + *vec8(hi[k] + x));
-        *vec8(dst + x) = acc;
+        Floats8 acc, l, h;
+        loadLanes(acc, centre + x);
+        acc = w[0] * acc;
+        for (int k = 1; k <= r; ++k) {
+            loadLanes(l, lo[k] + x);
+            loadLanes(h, hi[k] + x);
+            acc += w[k] * (l + h);
+        }
+        storeLanes(dst + x, acc);
     }
     for (; x < n; ++x) {
         float acc = w[0] * centre[x];
