@@ -68,6 +68,7 @@ inline int coordV(uint32_t c) { return int(c >> 16); }
 struct SourceTorus {
     int W, H;
     int index(uint32_t c) const { return coordV(c) * W + coordU(c); }
+    uint32_t coord(int32_t index) const { return pack(index % W, index / W); }
     // Shifts by (du, dv) with |du| < W, |dv| < H.
     uint32_t shift(uint32_t c, int du, int dv) const {
         int u = coordU(c) + du, v = coordV(c) + dv;
@@ -236,11 +237,9 @@ struct LevelView {
     SourceTorus src;
     int h = 1, k = 1;
     const float* E = nullptr;       // source stack level, N × DP
-    const float* R = nullptr;       // source runtime vectors, N × RP (compact)
-    const uint32_t* K = nullptr;    // k-coherence sets
-    const uint32_t* G = nullptr;    // guidance table
-    const int32_t* KI = nullptr;    // the sets as texel indices (compact)
-    const int32_t* GI = nullptr;    // the guidance table as texel indices (compact)
+    const float* R = nullptr;       // source runtime vectors, N × RP
+    const int32_t* KI = nullptr;    // k-coherence sets, as source texel indices
+    const int32_t* GI = nullptr;    // guidance table, as source texel indices
     int M = 0;                      // guidance entries per bin
     int Wl = 0, Hl = 0;             // target level size
     const float* T = nullptr;       // target level, Nl × DP
@@ -285,25 +284,27 @@ template <int DP, int RP>
     for (int r = 0; r < RP / 8; ++r) storeLanes(out + 8 * r, acc[r]);
 }
 
-// Adds `base` to the distinct candidate bases and prefetches its coherent set and runtime
-// vector (the kernels wait on scattered reads; addresses known early are fetched early).
+// Adds `base` (a source texel index) to the distinct candidate bases and prefetches its
+// coherent set and runtime vector (the kernels wait on scattered reads; addresses known early
+// are fetched early).
 template <int RP>
-[[gnu::always_inline]] inline void addBase(const LevelView& L, uint32_t base, uint32_t* bases,
+[[gnu::always_inline]] inline void addBase(const LevelView& L, int32_t base, int32_t* bases,
                                            int& count) {
     bool seen = false;
     for (int i = 0; i < count; ++i) seen |= bases[i] == base;
     if (seen) return;
     bases[count++] = base;
-    __builtin_prefetch(L.K + size_t(L.src.index(base)) * L.k);
-    __builtin_prefetch(L.R + size_t(L.src.index(base)) * RP);
+    __builtin_prefetch(L.KI + size_t(base) * L.k);
+    __builtin_prefetch(L.R + size_t(base) * RP);
 }
 
-// The guidance candidates of target texel (x, y), their runtime vectors prefetched.
+// The guidance candidates (source texel indices) of target texel (x, y), their runtime vectors
+// prefetched.
 template <int RP>
-[[gnu::always_inline]] inline const uint32_t* guidanceCandidates(const LevelView& L, int x,
-                                                                 int y) {
-    const uint32_t* guide = L.G + size_t(L.bin[size_t(y) * L.Wl + x]) * L.M;
-    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(L.src.index(guide[m])) * RP);
+[[gnu::always_inline]] inline const int32_t* guidanceCandidates(const LevelView& L, int x,
+                                                                int y) {
+    const int32_t* guide = L.GI + size_t(L.bin[size_t(y) * L.Wl + x]) * L.M;
+    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(guide[m]) * RP);
     return guide;
 }
 
@@ -324,21 +325,13 @@ template <int DP, int RP>
         samples[o] = L.E + size_t(L.src.index(nb[o])) * DP;
         __builtin_prefetch(samples[o]);
     }
-    // The distinct candidate bases, as source texel indices (so are the candidates below).
+    // Bases and candidates are source texel indices.
     int32_t bases[kCompactSamples];
     int baseCount = 0;
-    for (int o = 0; o < kCompactSamples; ++o) {
-        const int32_t base =
-            L.src.index(L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o]));
-        bool seen = false;
-        for (int i = 0; i < baseCount; ++i) seen |= bases[i] == base;
-        if (seen) continue;
-        bases[baseCount++] = base;
-        __builtin_prefetch(L.KI + size_t(base) * L.k);
-        __builtin_prefetch(L.R + size_t(base) * RP);
-    }
-    const int32_t* guide = L.GI + size_t(L.bin[size_t(y) * W + x]) * L.M;
-    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(guide[m]) * RP);
+    for (int o = 0; o < kCompactSamples; ++o)
+        addBase<RP>(L, L.src.index(L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o])),
+                    bases, baseCount);
+    const int32_t* guide = guidanceCandidates<RP>(L, x, y);
 
     float q[RP];
     projectRuntime<DP, RP>(L, samples, kCompactSamples, q);
@@ -372,7 +365,7 @@ template <int DP, int RP>
         for (int j = 1; j < L.k; ++j) evaluate(set[j], L.penalty);
     }
     for (int m = 0; m < L.M; ++m) evaluate(guide[m], L.penalty);
-    return bestIndex < 0 ? nb[0] : pack(bestIndex % L.src.W, bestIndex / L.src.W);
+    return bestIndex < 0 ? nb[0] : L.src.coord(bestIndex);
 }
 
 // The window kernels compare w×w×D vectors (the paper's 200-D for 5×5 × 8) exactly, but first
@@ -391,17 +384,19 @@ template <int DP, int WIN, int RP>
     // Like the compact kernel this is bound by the latency of scattered reads, so addresses
     // are prefetched as soon as they are known: the bases' coherent sets, then the candidates'
     // runtime vectors (while the query is gathered and projected).
-    uint32_t nb[sources], bases[sources];
+    // Bases and candidates are source texel indices.
+    uint32_t nb[sources];
+    int32_t bases[sources];
     int baseCount = 0;
     for (int o = 0; o < sources; ++o) {
         const int sx = wrapNear(x + L.windowOffsets[o].dx, W);  // levels are ≥ 2 texels
         const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
         nb[o] = S[size_t(sy) * W + sx];
-        addBase<RP>(L, L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
-                                   -L.h * L.windowOffsets[o].dy),
+        addBase<RP>(L, L.src.index(L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
+                                               -L.h * L.windowOffsets[o].dy)),
                     bases, baseCount);
     }
-    const uint32_t* guide = guidanceCandidates<RP>(L, x, y);
+    const int32_t* guide = guidanceCandidates<RP>(L, x, y);
 
     float q[n][DP];
     const float g = L.guidance, ng = 1.0f - g;
@@ -424,15 +419,15 @@ template <int DP, int WIN, int RP>
     }
 
     // The candidates in scan order: each base, then its coherent set, then the guidance bin.
-    uint32_t coord[maxCandidates];
+    int32_t coord[maxCandidates];
     float factor[maxCandidates];
     int count = 0;
     for (int b = 0; b < baseCount; ++b) {
         coord[count] = bases[b];
         factor[count++] = 1.0f;
-        const uint32_t* set = L.K + size_t(L.src.index(bases[b])) * L.k;
+        const int32_t* set = L.KI + size_t(bases[b]) * L.k;
         for (int j = 1; j < L.k; ++j) {
-            __builtin_prefetch(L.R + size_t(L.src.index(set[j])) * RP);
+            __builtin_prefetch(L.R + size_t(set[j]) * RP);
             coord[count] = set[j];
             factor[count++] = L.penalty;
         }
@@ -452,7 +447,7 @@ template <int DP, int WIN, int RP>
     float bound[maxCandidates];
     int first = 0;
     for (int c = 0; c < count; ++c) {
-        bound[c] = hsum(squaredDistance8<RP>(qr, L.R + size_t(L.src.index(coord[c])) * RP));
+        bound[c] = hsum(squaredDistance8<RP>(qr, L.R + size_t(coord[c]) * RP));
         if (bound[c] * factor[c] < bound[first] * factor[first]) first = c;
     }
     // Rounding: the bound and the distance are sums of terms as large as the vectors, so a
@@ -465,10 +460,10 @@ template <int DP, int WIN, int RP>
     // Candidate c's cost, made the best if it is less (or equal and earlier in scan order);
     // given up once its partial sum shows it cannot be.
     auto evaluate = [&](int c) {
-        const int cu = coordU(coord[c]), cv = coordV(coord[c]);
+        const int cu = coord[c] % L.src.W, cv = coord[c] / L.src.W;
         const bool interior = cu >= margin && cu + margin < L.src.W && cv >= margin &&
                               cv + margin < L.src.H;
-        const float* centre = L.E + size_t(L.src.index(coord[c])) * DP;
+        const float* centre = L.E + size_t(coord[c]) * DP;
         v4 acc = {0, 0, 0, 0};
         for (int o = 0; o < n; ++o) {
             const float* e;
@@ -494,7 +489,7 @@ template <int DP, int WIN, int RP>
     };
     if (L.exhaustive) {
         for (int c = 0; c < count; ++c) evaluate(c);
-        return coord[bestIndex];
+        return L.src.coord(coord[bestIndex]);
     }
     evaluate(first);
     for (int c = 0; c < count; ++c) {
@@ -503,7 +498,7 @@ template <int DP, int WIN, int RP>
         if (bound[c] > reachable * reachable) continue;
         evaluate(c);
     }
-    return coord[bestIndex];
+    return L.src.coord(coord[bestIndex]);
 }
 
 // The compact runtime vectors of target rows y0..y1 (the target's own neighbourhoods).
@@ -632,9 +627,7 @@ void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppear
         }
         level.maxTexelNorm = std::sqrt(maxNorm2);
         // After a cache load (the sets given); precomputeSynthesis builds them with the sets.
-        if (!level.kCoherence.empty() &&
-            pre.params.neighbourhood == SynthesisNeighbourhood::Compact)
-            buildIndexTables(level, pre);
+        if (!level.kCoherence.empty()) buildIndexTables(level, pre);
         if (cancel) cancel->checkCancelled();
     }
 }
@@ -688,7 +681,7 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
         level.kCoherence.resize(sets.size());
         for (size_t i = 0; i < sets.size(); ++i)
             level.kCoherence[i] = pack(sets[i] % W, sets[i] / W);
-        if (params.neighbourhood == SynthesisNeighbourhood::Compact) buildIndexTables(level, pre);
+        buildIndexTables(level, pre);
         if (progress) progress(float(l + 1) / float(levelCount));
     }
     return pre;
@@ -782,8 +775,6 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.k = pre.params.k;
         view.E = level.appearance.data();
         view.R = level.runtime.data();
-        view.K = level.kCoherence.data();
-        view.G = level.guidanceTable.data();
         view.KI = level.kCoherenceIndex.data();
         view.GI = level.guidanceIndex.data();
         view.M = pre.params.guidanceEntries;

@@ -70,8 +70,8 @@ struct SynthesisLevel {
     int guidanceDims = 0;
     float binLow[3] = {}, binScale[3] = {};
     std::vector<uint32_t> guidanceTable;  // bins^guidanceDims × guidanceEntries packed coords
-    // Compact mode: kCoherence and guidanceTable as linear texel indices v·W + u (derived), so
-    // the kernel addresses the candidates' runtime vectors without unpacking coordinates.
+    // kCoherence and guidanceTable as linear texel indices v·W + u (derived), so the kernels
+    // address the candidates' vectors without unpacking coordinates.
     std::vector<int32_t> kCoherenceIndex, guidanceIndex;
     float maxTexelNorm = 0;  // largest |E_l(u)|: scales the window kernels' rounding slack
 };
