@@ -182,11 +182,9 @@ void buildGuidanceTable(SynthesisLevel& level, const SynthesisPrecompute& pre) {
     }
     int binCount = 1;
     for (int d = 0; d < level.guidanceDims; ++d) binCount *= bins;
-    std::vector<std::vector<uint32_t>> members(binCount);
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x)
-            members[guidanceBinOf(level, bins, &level.appearance[(size_t(y) * W + x) * P])]
-                .push_back(pack(x, y));
+    std::vector<std::vector<int32_t>> members(binCount);
+    for (int32_t i = 0; i < int32_t(N); ++i)
+        members[guidanceBinOf(level, bins, &level.appearance[size_t(i) * P])].push_back(i);
     level.guidanceTable.assign(size_t(binCount) * M, 0);
     // Filled bins take evenly spaced members; empty bins copy the nearest filled bin (breadth-
     // first over the bin grid, seeded in bin order, so the choice is deterministic).
@@ -218,17 +216,6 @@ void buildGuidanceTable(SynthesisLevel& level, const SynthesisPrecompute& pre) {
             }
         }
     }
-}
-
-// SynthesisLevel::kCoherenceIndex and guidanceIndex from the packed tables.
-void buildIndexTables(SynthesisLevel& level, const SynthesisPrecompute& pre) {
-    const SourceTorus src{pre.width, pre.height};
-    const auto toIndices = [&](const std::vector<uint32_t>& coords, std::vector<int32_t>& out) {
-        out.resize(coords.size());
-        for (size_t i = 0; i < coords.size(); ++i) out[i] = src.index(coords[i]);
-    };
-    toIndices(level.kCoherence, level.kCoherenceIndex);
-    toIndices(level.guidanceTable, level.guidanceIndex);
 }
 
 // ---- the per-level view the correction kernels read
@@ -573,9 +560,7 @@ size_t SynthesisPrecompute::memoryBytes() const {
     for (const auto& l : levels)
         bytes += (l.appearance.size() + l.runtime.size() + l.runtimePca.basis.size()) *
                      sizeof(float) +
-                 (l.kCoherence.size() + l.guidanceTable.size() + l.kCoherenceIndex.size() +
-                  l.guidanceIndex.size()) *
-                     sizeof(uint32_t);
+                 (l.kCoherence.size() + l.guidanceTable.size()) * sizeof(int32_t);
     return bytes;
 }
 
@@ -626,8 +611,6 @@ void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppear
             maxNorm2 = std::max(maxNorm2, t);
         }
         level.maxTexelNorm = std::sqrt(maxNorm2);
-        // After a cache load (the sets given); precomputeSynthesis builds them with the sets.
-        if (!level.kCoherence.empty()) buildIndexTables(level, pre);
         if (cancel) cancel->checkCancelled();
     }
 }
@@ -676,12 +659,8 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
                 std::copy_n(level.runtime.data() + i * RP, metricDims, metric.data() + i * MP);
             metricVectors = metric.data();
         }
-        const std::vector<int32_t> sets = computeKCoherence(metricVectors, MP, W, H, params.k,
-                                                            exclusion, stride, cancel);
-        level.kCoherence.resize(sets.size());
-        for (size_t i = 0; i < sets.size(); ++i)
-            level.kCoherence[i] = pack(sets[i] % W, sets[i] / W);
-        buildIndexTables(level, pre);
+        level.kCoherence = computeKCoherence(metricVectors, MP, W, H, params.k, exclusion,
+                                             stride, cancel);
         if (progress) progress(float(l + 1) / float(levelCount));
     }
     return pre;
@@ -775,8 +754,8 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.k = pre.params.k;
         view.E = level.appearance.data();
         view.R = level.runtime.data();
-        view.KI = level.kCoherenceIndex.data();
-        view.GI = level.guidanceIndex.data();
+        view.KI = level.kCoherence.data();
+        view.GI = level.guidanceTable.data();
         view.M = pre.params.guidanceEntries;
         view.Wl = Wl;
         view.Hl = Hl;

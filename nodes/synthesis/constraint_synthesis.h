@@ -65,14 +65,11 @@ struct SynthesisLevel {
     std::vector<float> appearance;    // E_l: N × paddedDims
     NeighbourhoodPca runtimePca;      // of E_l's neighbourhoods (offsets at spacing 1 × h)
     std::vector<float> runtime;       // projected neighbourhoods: N × runtimePaddedDims
-    std::vector<uint32_t> kCoherence; // N × k packed source coordinates (v << 16 | u)
+    std::vector<int32_t> kCoherence;  // N × k source texel indices v·W + u, the texel's own first
     // Guidance bins over the first guidanceDims appearance components of E_l.
     int guidanceDims = 0;
     float binLow[3] = {}, binScale[3] = {};
-    std::vector<uint32_t> guidanceTable;  // bins^guidanceDims × guidanceEntries packed coords
-    // kCoherence and guidanceTable as linear texel indices v·W + u (derived), so the kernels
-    // address the candidates' vectors without unpacking coordinates.
-    std::vector<int32_t> kCoherenceIndex, guidanceIndex;
+    std::vector<int32_t> guidanceTable;  // bins^guidanceDims × guidanceEntries texel indices
     float maxTexelNorm = 0;  // largest |E_l(u)|: scales the window kernels' rounding slack
 };
 

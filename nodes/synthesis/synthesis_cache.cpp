@@ -254,12 +254,12 @@ std::optional<SynthesisSource> deserializeSynthesisSource(const std::string& byt
             if (l.runtimePca.channels != C || l.runtimePca.dims > p.runtimePaddedDims)
                 return std::nullopt;
             l.runtime = r.getArray<float>(N * p.runtimePaddedDims);
-            l.kCoherence = r.getArray<uint32_t>(N * p.params.k);
+            l.kCoherence = r.getArray<int32_t>(N * p.params.k);
             if (l.runtime.size() != N * p.runtimePaddedDims ||
                 l.kCoherence.size() != N * size_t(p.params.k))
                 return std::nullopt;
-            for (uint32_t c : l.kCoherence)
-                if (int(c & 0xFFFFu) >= W || int(c >> 16) >= H) return std::nullopt;
+            for (int32_t i : l.kCoherence)
+                if (i < 0 || size_t(i) >= N) return std::nullopt;
         }
         if (!r.atEnd()) return std::nullopt;
         if (s.appearance.dims != C) return std::nullopt;

@@ -27,7 +27,8 @@ struct SynthesisSource {
 };
 
 // Bumped whenever the layout or the algorithms behind a cached source change.
-inline constexpr uint32_t kSynthesisCacheVersion = 2;  // 2: window modes keep 2× runtime axes
+// 2: window modes keep 2× runtime axes; 3: k-coherence sets as texel indices, not packed (u, v)
+inline constexpr uint32_t kSynthesisCacheVersion = 3;
 
 std::filesystem::path synthesisCacheDir();
 std::filesystem::path synthesisCachePath(uint64_t key);

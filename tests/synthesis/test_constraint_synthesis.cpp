@@ -333,13 +333,6 @@ private slots:
             QVERIFY(loaded->precompute.levels[l].appearance == built->precompute.levels[l].appearance);
             QVERIFY(loaded->precompute.levels[l].guidanceTable ==
                     built->precompute.levels[l].guidanceTable);
-            // The compact kernel's index tables are derived again on loading.
-            QCOMPARE(built->precompute.levels[l].kCoherenceIndex.size(),
-                     built->precompute.levels[l].kCoherence.size());
-            QVERIFY(loaded->precompute.levels[l].kCoherenceIndex ==
-                    built->precompute.levels[l].kCoherenceIndex);
-            QVERIFY(loaded->precompute.levels[l].guidanceIndex ==
-                    built->precompute.levels[l].guidanceIndex);
         }
         const Image target = projectNeighbourhoods(loaded->appearance, simpleFeatures(bumpyField(32, 32, 6)));
         QVERIFY(synthesize(loaded->precompute, target, o.synthesis).coords.uPlane() ==
