@@ -573,6 +573,9 @@ void checkSource(const Image& app, const SynthesisPrecomputeParams& p) {
                     std::to_string(app.channelCount()));
     if (app.width() > 65535 || app.height() > 65535)
         throw Error("synthesis: the source is larger than 65535 texels");
+    // Texel indices (k-coherence sets, guidance bins) are int32.
+    if (app.pixelCount() > size_t(INT32_MAX))
+        throw Error("synthesis: the source has more than 2^31 - 1 texels");
     if (app.width() < 4 || app.height() < 4)
         throw Error("synthesis: the source must be at least 4×4 texels");
     if (p.k < 1 || p.k > 64) throw Error("synthesis: k must be in 1..64");

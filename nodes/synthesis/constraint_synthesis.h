@@ -88,7 +88,8 @@ struct SynthesisPrecompute {
 std::vector<Offset> synthesisNeighbourhoodOffsets(SynthesisNeighbourhood mode);
 
 // Builds the stack, runtime PCAs, k-coherence sets and guidance bins of a source appearance image
-// (D ≤ 16 channels; size ≤ 65535). Throws mg::Error, Cancelled. Deterministic.
+// (D ≤ 16 channels; sides ≤ 65535, at most 2^31 − 1 texels). Throws mg::Error, Cancelled.
+// Deterministic.
 SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
                                         const SynthesisPrecomputeParams& params,
                                         const CancelToken* cancel = nullptr,
