@@ -6,6 +6,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -346,6 +347,11 @@ private slots:
         std::string flipped = bytes;
         flipped[bytes.size() / 2] ^= 0x40;
         QVERIFY(!deserializeSynthesisSource(flipped, key).has_value());
+        // A file of an older format version (after the 8-byte magic) is rebuilt, not read.
+        std::string older = bytes;
+        const uint32_t olderVersion = kSynthesisCacheVersion - 1;
+        std::memcpy(older.data() + 8, &olderVersion, sizeof olderVersion);
+        QVERIFY(!deserializeSynthesisSource(older, key).has_value());
 
         // A corrupted file on disk is rebuilt and replaced by a valid one.
         writeFileAtomic(synthesisCachePath(key), flipped);
