@@ -225,8 +225,8 @@ struct LevelView {
     int h = 1, k = 1;
     const float* E = nullptr;       // source stack level, N × DP
     const float* R = nullptr;       // source runtime vectors, N × RP
-    const int32_t* KI = nullptr;    // k-coherence sets, as source texel indices
-    const int32_t* GI = nullptr;    // guidance table, as source texel indices
+    const int32_t* K = nullptr;     // k-coherence sets, as source texel indices
+    const int32_t* G = nullptr;     // guidance table, as source texel indices
     int M = 0;                      // guidance entries per bin
     int Wl = 0, Hl = 0;             // target level size
     const float* T = nullptr;       // target level, Nl × DP
@@ -281,7 +281,7 @@ template <int RP>
     for (int i = 0; i < count; ++i) seen |= bases[i] == base;
     if (seen) return;
     bases[count++] = base;
-    __builtin_prefetch(L.KI + size_t(base) * L.k);
+    __builtin_prefetch(L.K + size_t(base) * L.k);
     __builtin_prefetch(L.R + size_t(base) * RP);
 }
 
@@ -290,7 +290,7 @@ template <int RP>
 template <int RP>
 [[gnu::always_inline]] inline const int32_t* guidanceCandidates(const LevelView& L, int x,
                                                                 int y) {
-    const int32_t* guide = L.GI + size_t(L.bin[size_t(y) * L.Wl + x]) * L.M;
+    const int32_t* guide = L.G + size_t(L.bin[size_t(y) * L.Wl + x]) * L.M;
     for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(guide[m]) * RP);
     return guide;
 }
@@ -333,7 +333,7 @@ template <int DP, int RP>
 
     // The coherent candidates' runtime vectors, now that their sets have arrived.
     for (int b = 0; b < baseCount; ++b) {
-        const int32_t* set = L.KI + size_t(bases[b]) * L.k;
+        const int32_t* set = L.K + size_t(bases[b]) * L.k;
         for (int j = 1; j < L.k; ++j) __builtin_prefetch(L.R + size_t(set[j]) * RP);
     }
 
@@ -348,7 +348,7 @@ template <int DP, int RP>
     };
     for (int b = 0; b < baseCount; ++b) {
         evaluate(bases[b], 1.0f);
-        const int32_t* set = L.KI + size_t(bases[b]) * L.k;
+        const int32_t* set = L.K + size_t(bases[b]) * L.k;
         for (int j = 1; j < L.k; ++j) evaluate(set[j], L.penalty);
     }
     for (int m = 0; m < L.M; ++m) evaluate(guide[m], L.penalty);
@@ -412,7 +412,7 @@ template <int DP, int WIN, int RP>
     for (int b = 0; b < baseCount; ++b) {
         coord[count] = bases[b];
         factor[count++] = 1.0f;
-        const int32_t* set = L.KI + size_t(bases[b]) * L.k;
+        const int32_t* set = L.K + size_t(bases[b]) * L.k;
         for (int j = 1; j < L.k; ++j) {
             __builtin_prefetch(L.R + size_t(set[j]) * RP);
             coord[count] = set[j];
@@ -757,8 +757,8 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.k = pre.params.k;
         view.E = level.appearance.data();
         view.R = level.runtime.data();
-        view.KI = level.kCoherence.data();
-        view.GI = level.guidanceTable.data();
+        view.K = level.kCoherence.data();
+        view.G = level.guidanceTable.data();
         view.M = pre.params.guidanceEntries;
         view.Wl = Wl;
         view.Hl = Hl;
