@@ -18,6 +18,7 @@ namespace {
 // ---- small fixed-size vector helpers (GCC/Clang vector extensions: SSE on x86, NEON on ARM)
 
 typedef float v4 __attribute__((vector_size(16)));
+typedef int32_t v4i __attribute__((vector_size(16)));
 
 inline v4 load4(const float* p) {
     v4 v;
@@ -25,7 +26,11 @@ inline v4 load4(const float* p) {
     return v;
 }
 inline void store4(float* p, v4 v) { std::memcpy(p, &v, sizeof v); }
-inline float hsum(v4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+// (v0 + v1) + (v2 + v3), with two shuffles and two additions instead of three of each.
+inline float hsum(v4 v) {
+    const v4 pairs = v + __builtin_shuffle(v, v4i{1, 1, 3, 3});  // lanes 0, 2: v0 + v1, v2 + v3
+    return pairs[0] + pairs[2];
+}
 
 template <int N>
 inline v4 squaredDistance4(const float* a, const float* b) {
@@ -45,16 +50,18 @@ inline v4 highHalf(const Floats8& v) { return v4{v[4], v[5], v[6], v[7]}; }
 
 // squaredDistance4 for N a multiple of 8, bit-identical to it: lanes i and i + 4 of each
 // 8-float block land in lane i, in the same order.
+// The first block starts the sum without adding it to zero (0 + x is x for the squares, which
+// are never −0), which the compiler cannot know.
 template <int N>
 inline v4 squaredDistance8(const float* a, const float* b) {
-    v4 acc = {0, 0, 0, 0};
+    v4 acc;
     for (int i = 0; i < N; i += 8) {
         Floats8 ai, bi;
         loadLanes(ai, a + i);
         loadLanes(bi, b + i);
         const Floats8 t = ai - bi;
         const Floats8 t2 = t * t;
-        acc = (acc + lowHalf(t2)) + highHalf(t2);
+        acc = i == 0 ? lowHalf(t2) + highHalf(t2) : (acc + lowHalf(t2)) + highHalf(t2);
     }
     return acc;
 }
@@ -273,15 +280,16 @@ template <int DP, int RP>
 
 // Adds `base` (a source texel index) to the distinct candidate bases and prefetches its
 // coherent set and runtime vector (the kernels wait on scattered reads; addresses known early
-// are fetched early).
-template <int RP>
-[[gnu::always_inline]] inline void addBase(const LevelView& L, int32_t base, int32_t* bases,
-                                           int& count) {
+// are fetched early). `bases` holds MAXB entries, those past `count` −1 (no texel index), so
+// the test for a duplicate is a fixed, branch-free scan.
+template <int RP, int MAXB>
+[[gnu::always_inline]] inline void addBase(const LevelView& L, int k, int32_t base,
+                                           int32_t* bases, int& count) {
     bool seen = false;
-    for (int i = 0; i < count; ++i) seen |= bases[i] == base;
+    for (int i = 0; i < MAXB; ++i) seen |= bases[i] == base;
     if (seen) return;
     bases[count++] = base;
-    __builtin_prefetch(L.K + size_t(base) * L.k);
+    __builtin_prefetch(L.K + size_t(base) * k);
     __builtin_prefetch(L.R + size_t(base) * RP);
 }
 
@@ -295,10 +303,12 @@ template <int RP>
     return guide;
 }
 
-template <int DP, int RP>
+// KC: the k of the k-coherence sets when it is known at compile time (the loops over a set
+// unroll), 0 for L.k.
+template <int DP, int RP, int KC>
 [[gnu::always_inline]] inline uint32_t correctCompact(const LevelView& L, const uint32_t* S,
                                                       int x, int y) {
-    const int W = L.Wl;
+    const int W = L.Wl, k = KC > 0 ? KC : L.k;
     const int xm = x ? x - 1 : W - 1, xp = x + 1 < W ? x + 1 : 0;
     const int ym = y ? y - 1 : L.Hl - 1, yp = y + 1 < L.Hl ? y + 1 : 0;
     const uint32_t nb[kCompactSamples] = {S[size_t(y) * W + x], S[size_t(ym) * W + xm],
@@ -313,10 +323,11 @@ template <int DP, int RP>
         __builtin_prefetch(samples[o]);
     }
     // Bases and candidates are source texel indices.
-    int32_t bases[kCompactSamples];
+    int32_t bases[kCompactSamples] = {-1, -1, -1, -1, -1};
     int baseCount = 0;
     for (int o = 0; o < kCompactSamples; ++o)
-        addBase<RP>(L, L.src.index(L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o])),
+        addBase<RP, kCompactSamples>(L, k,
+                    L.src.index(L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o])),
                     bases, baseCount);
     const int32_t* guide = guidanceCandidates<RP>(L, x, y);
 
@@ -333,8 +344,8 @@ template <int DP, int RP>
 
     // The coherent candidates' runtime vectors, now that their sets have arrived.
     for (int b = 0; b < baseCount; ++b) {
-        const int32_t* set = L.K + size_t(bases[b]) * L.k;
-        for (int j = 1; j < L.k; ++j) __builtin_prefetch(L.R + size_t(set[j]) * RP);
+        const int32_t* set = L.K + size_t(bases[b]) * k;
+        for (int j = 1; j < k; ++j) __builtin_prefetch(L.R + size_t(set[j]) * RP);
     }
 
     float best = INFINITY;
@@ -348,8 +359,8 @@ template <int DP, int RP>
     };
     for (int b = 0; b < baseCount; ++b) {
         evaluate(bases[b], 1.0f);
-        const int32_t* set = L.K + size_t(bases[b]) * L.k;
-        for (int j = 1; j < L.k; ++j) evaluate(set[j], L.penalty);
+        const int32_t* set = L.K + size_t(bases[b]) * k;
+        for (int j = 1; j < k; ++j) evaluate(set[j], L.penalty);
     }
     for (int m = 0; m < L.M; ++m) evaluate(guide[m], L.penalty);
     return bestIndex < 0 ? nb[0] : L.src.coord(bestIndex);
@@ -361,26 +372,27 @@ template <int DP, int RP>
 // with the least bound is evaluated first and most others are ruled out by their bound alone.
 // The winner is the one the plain scan in candidate order picks (least distance, first on
 // ties), so results are bit-identical to evaluating every candidate.
-template <int DP, int WIN, int RP>
+template <int DP, int WIN, int RP, int KC>
 [[gnu::always_inline]] inline uint32_t correctWindow(const LevelView& L, const uint32_t* S,
                                                      int x, int y) {
     constexpr int n = WIN * WIN, reach = WIN / 2;
     constexpr int sources = 9;  // the 3×3 ring: the first 9 ring-sorted offsets
     constexpr int maxCandidates = sources * 64 + 16;  // k ≤ 64, guidance entries ≤ 16
-    const int W = L.Wl;
+    const int W = L.Wl, k = KC > 0 ? KC : L.k;
     // Like the compact kernel this is bound by the latency of scattered reads, so addresses
     // are prefetched as soon as they are known: the bases' coherent sets, then the candidates'
     // runtime vectors (while the query is gathered and projected).
     // Bases and candidates are source texel indices.
     uint32_t nb[sources];
-    int32_t bases[sources];
+    int32_t bases[sources] = {-1, -1, -1, -1, -1, -1, -1, -1, -1};
     int baseCount = 0;
     for (int o = 0; o < sources; ++o) {
         const int sx = wrapNear(x + L.windowOffsets[o].dx, W);  // levels are ≥ 2 texels
         const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
         nb[o] = S[size_t(sy) * W + sx];
-        addBase<RP>(L, L.src.index(L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
-                                               -L.h * L.windowOffsets[o].dy)),
+        addBase<RP, sources>(L, k,
+                    L.src.index(L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
+                                            -L.h * L.windowOffsets[o].dy)),
                     bases, baseCount);
     }
     const int32_t* guide = guidanceCandidates<RP>(L, x, y);
@@ -412,8 +424,8 @@ template <int DP, int WIN, int RP>
     for (int b = 0; b < baseCount; ++b) {
         coord[count] = bases[b];
         factor[count++] = 1.0f;
-        const int32_t* set = L.K + size_t(bases[b]) * L.k;
-        for (int j = 1; j < L.k; ++j) {
+        const int32_t* set = L.K + size_t(bases[b]) * k;
+        for (int j = 1; j < k; ++j) {
             __builtin_prefetch(L.R + size_t(set[j]) * RP);
             coord[count] = set[j];
             factor[count++] = L.penalty;
@@ -514,19 +526,27 @@ __attribute__((target_clones("avx2", "default"))) void correctRow(
     for (int x = x0; x < L.Wl; x += step) out[size_t(y) * L.Wl + x] = Correct(L, S, x, y);
 }
 
+// The default k of each mode (4 compact, 8 window) gets kernels with k fixed at compile time;
+// k = 0 picks the generic kernels, which read it at run time.
 template <int DP, int RP>
-CorrectRowFn kernelFor(SynthesisNeighbourhood mode) {
+CorrectRowFn kernelFor(SynthesisNeighbourhood mode, int k) {
     switch (mode) {
-        case SynthesisNeighbourhood::Compact: return correctRow<correctCompact<DP, RP>>;
-        case SynthesisNeighbourhood::Window3: return correctRow<correctWindow<DP, 3, RP>>;
-        case SynthesisNeighbourhood::Window5: return correctRow<correctWindow<DP, 5, RP>>;
+        case SynthesisNeighbourhood::Compact:
+            return k == 4 ? correctRow<correctCompact<DP, RP, 4>>
+                          : correctRow<correctCompact<DP, RP, 0>>;
+        case SynthesisNeighbourhood::Window3:
+            return k == 8 ? correctRow<correctWindow<DP, 3, RP, 8>>
+                          : correctRow<correctWindow<DP, 3, RP, 0>>;
+        case SynthesisNeighbourhood::Window5:
+            return k == 8 ? correctRow<correctWindow<DP, 5, RP, 8>>
+                          : correctRow<correctWindow<DP, 5, RP, 0>>;
     }
     return nullptr;
 }
 
-CorrectRowFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP) {
-    if (DP == 8) return RP == 8 ? kernelFor<8, 8>(mode) : kernelFor<8, 16>(mode);
-    return RP == 8 ? kernelFor<16, 8>(mode) : kernelFor<16, 16>(mode);
+CorrectRowFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP, int k) {
+    if (DP == 8) return RP == 8 ? kernelFor<8, 8>(mode, k) : kernelFor<8, 16>(mode, k);
+    return RP == 8 ? kernelFor<16, 8>(mode, k) : kernelFor<16, 16>(mode, k);
 }
 
 // Window offsets sorted by ring (Chebyshev radius), raster order within a ring: the centre and
@@ -817,7 +837,8 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             view.windowNorm = std::sqrt(float(offsets.size())) * level.maxTexelNorm;
         }
 
-        const CorrectRowFn correctRowOf = pickKernel(mode, DP, RP);
+        const CorrectRowFn correctRowOf =
+            pickKernel(mode, DP, RP, params.exhaustive ? 0 : pre.params.k);
         // In place is safe when the sub-lattice divides the torus: then no texel reads another
         // texel of its own sub-lattice. Otherwise results go through a staging buffer.
         const bool inPlace = Wl % lattice == 0 && Hl % lattice == 0;

@@ -108,8 +108,10 @@ struct SynthesisParams {
     uint64_t seed = 0;
     int correctionPasses = 2;  // per level
     int levels = 0;            // 0: all the source stack allows and the target size supports
-    // Window modes: evaluate every candidate in full instead of ruling candidates out by their
-    // lower bound first. Same result, slower: the reference the tests compare against.
+    // The reference kernels: window modes evaluate every candidate in full instead of ruling
+    // candidates out by their lower bound first, and every mode reads k at run time instead of
+    // running the kernels compiled for its default k. Same result, slower: what the tests
+    // compare against.
     bool exhaustive = false;
 };
 

@@ -96,13 +96,16 @@ struct Fixture {
     Image targetAppearance;
 };
 
-Fixture makeFixture(SynthesisNeighbourhood mode, int size = 64) {
+// k: the k-coherence set size; 0 for the mode's default.
+Fixture makeFixture(SynthesisNeighbourhood mode, int size = 64, int k = 0) {
     Fixture f;
     f.sourceHeight = bumpyField(size, size, 1);
     f.targetHeight = bumpyField(size, size, 4);
     f.sourceFeatures = simpleFeatures(f.sourceHeight);
     f.targetFeatures = simpleFeatures(f.targetHeight);
-    f.source = buildSynthesisSource(f.sourceFeatures, options(mode));
+    ConstraintSynthesisOptions o = options(mode);
+    if (k > 0) o.precompute.k = k;
+    f.source = buildSynthesisSource(f.sourceFeatures, o);
     f.targetAppearance = projectNeighbourhoods(f.source.appearance, f.targetFeatures);
     return f;
 }
@@ -150,15 +153,23 @@ private slots:
     }
 
     void selfSynthesisReproducesTheSource() {
-        for (auto mode : {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5}) {
-            const Fixture f = makeFixture(mode);
+        // Each mode's default k (kernels with k fixed at compile time) and another k (the
+        // kernels that read k at run time).
+        for (auto [mode, k] : {std::pair{SynthesisNeighbourhood::Compact, 4},
+                               std::pair{SynthesisNeighbourhood::Compact, 5},
+                               std::pair{SynthesisNeighbourhood::Window5, 8},
+                               std::pair{SynthesisNeighbourhood::Window5, 5}}) {
+            const Fixture f = makeFixture(mode, 64, k);
             const SynthesisResult r =
                 synthesize(f.source.precompute, f.source.sourceAppearance, options(mode).synthesis);
             const double spread = std::sqrt(f.source.appearance.eigenvalues[0]);
             QVERIFY2(mean(r.guidanceError) < 0.02 * spread,
-                     qPrintable(QString("error %1, spread %2").arg(mean(r.guidanceError)).arg(spread)));
+                     qPrintable(QString("k %3: error %1, spread %2")
+                                    .arg(mean(r.guidanceError))
+                                    .arg(spread)
+                                    .arg(k)));
             QVERIFY2(coherentFraction(r.coords) > 0.9,
-                     qPrintable(QString("coherent %1").arg(coherentFraction(r.coords))));
+                     qPrintable(QString("k %2: coherent %1").arg(coherentFraction(r.coords)).arg(k)));
             const Image h = lookupThroughCoords(f.sourceHeight, r.coords);
             double rms = 0;
             for (size_t i = 0; i < h.pixelCount(); ++i)
@@ -225,13 +236,15 @@ private slots:
         // bounds (few runtime dimensions) and for sources with plateaus (many exact ties).
         for (bool plateaus : {false, true})
             for (auto mode : {SynthesisNeighbourhood::Window3, SynthesisNeighbourhood::Window5})
-                for (int dims : {2, 8, 16}) {
+                for (auto [dims, k] : {std::pair{2, 8}, std::pair{8, 8}, std::pair{16, 8},
+                                       std::pair{8, 5}}) {
                     Image source = bumpyField(48, 48, 1), target = bumpyField(48, 48, 4);
                     if (plateaus)
                         for (Image* img : {&source, &target})
                             for (float& v : img->pixels()) v = std::min(v, 0.6f);
                     ConstraintSynthesisOptions o = options(mode);
                     o.precompute.runtimeDims = dims;
+                    o.precompute.k = k;
                     const SynthesisSource s = buildSynthesisSource(simpleFeatures(source), o);
                     const Image t = projectNeighbourhoods(s.appearance, simpleFeatures(target));
                     const SynthesisResult pruned = synthesize(s.precompute, t, o.synthesis);
@@ -239,11 +252,26 @@ private slots:
                     const SynthesisResult full = synthesize(s.precompute, t, o.synthesis);
                     QVERIFY2(pruned.coords.uPlane() == full.coords.uPlane() &&
                                  pruned.coords.vPlane() == full.coords.vPlane(),
-                             qPrintable(QString("plateaus %1, window %2, %3 dims")
+                             qPrintable(QString("plateaus %1, window %2, %3 dims, k %4")
                                             .arg(plateaus)
                                             .arg(mode == SynthesisNeighbourhood::Window3 ? 3 : 5)
-                                            .arg(dims)));
+                                            .arg(dims)
+                                            .arg(k)));
                 }
+    }
+
+    void fixedKKernelsMatchTheGenericOnes() {
+        // The default k of each mode runs kernels with k fixed at compile time; the reference
+        // (`exhaustive`) runs the generic ones. Same coordinates, bit for bit.
+        for (auto mode : {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5}) {
+            const Fixture f = makeFixture(mode);
+            SynthesisParams p = options(mode).synthesis;
+            const SynthesisResult fixed = synthesize(f.source.precompute, f.targetAppearance, p);
+            p.exhaustive = true;
+            const SynthesisResult generic = synthesize(f.source.precompute, f.targetAppearance, p);
+            QVERIFY(fixed.coords.uPlane() == generic.coords.uPlane());
+            QVERIFY(fixed.coords.vPlane() == generic.coords.vPlane());
+        }
     }
 
     void seamIsNoWorseThanInterior() {
