@@ -6,10 +6,18 @@
 #include <deque>
 #include <string>
 
+#include <Imath/half.h>
+
 #include "graph/error.h"
+#include "graph/half_lanes.h"
 #include "graph/lanes8.h"
 #include "graph/parallel.h"
 #include "nodes/synthesis/k_coherence.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define MG_SYNTHESIS_AVX2 1
+#endif
 
 namespace mg {
 
@@ -43,8 +51,9 @@ inline v4 squaredDistance4(const float* a, const float* b) {
 }
 
 // Eight lanes (graph/lanes8.h): one AVX instruction where the caller is compiled for AVX2
-// (target_clones), two SSE ones otherwise. Lane-wise the same arithmetic as two v4 halves, so
-// results do not depend on which clone runs (no FMA: the clones are plain "avx2").
+// (the kernels' row functions, projectTargetRows' clones), two SSE ones otherwise. Lane-wise
+// the same arithmetic as two v4 halves, so results do not depend on the instruction set (no
+// FMA anywhere).
 inline v4 lowHalf(const Floats8& v) { return v4{v[0], v[1], v[2], v[3]}; }
 inline v4 highHalf(const Floats8& v) { return v4{v[4], v[5], v[6], v[7]}; }
 
@@ -225,6 +234,43 @@ void buildGuidanceTable(SynthesisLevel& level, const SynthesisPrecompute& pre) {
     }
 }
 
+// ---- instruction sets
+
+// The correction kernels are compiled twice: for the baseline target and, on x86-64, for AVX2
+// with F16C (eight float lanes in one register, eight half floats converted by one
+// instruction). Both give the same results: no FMA, and both half conversions are exact.
+enum class Isa { Baseline, Avx2F16c };
+
+#ifdef MG_SYNTHESIS_AVX2
+// Not always_inline (a target mismatch in the kernel templates, which have no target of their
+// own): the AVX2 row functions are `flatten`, so it is inlined there, with the kernels.
+__attribute__((target("avx2,f16c"))) inline void loadHalfLanesF16c(Floats8& f,
+                                                                    const uint16_t* p) {
+    const __m256 v = _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+    std::memcpy(&f, &v, sizeof f);
+}
+#endif
+
+template <Isa I>
+[[gnu::always_inline]] inline void loadHalves(Floats8& f, const uint16_t* p) {
+#ifdef MG_SYNTHESIS_AVX2
+    if constexpr (I == Isa::Avx2F16c) {
+        loadHalfLanesF16c(f, p);
+        return;
+    }
+#endif
+    loadHalfLanes(f, p);
+}
+
+bool cpuHasAvx2F16c() {
+#ifdef MG_SYNTHESIS_AVX2
+    static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
+    return has;
+#else
+    return false;
+#endif
+}
+
 // ---- the per-level view the correction kernels read
 
 struct LevelView {
@@ -232,6 +278,8 @@ struct LevelView {
     int h = 1, k = 1;
     const float* E = nullptr;       // source stack level, N × DP
     const float* R = nullptr;       // source runtime vectors, N × RP
+    const uint16_t* Rh = nullptr;   // compact: the same as scaled halves, N × RP
+    float halfScale = 1;            // their scale
     const int32_t* K = nullptr;     // k-coherence sets, as source texel indices
     const int32_t* G = nullptr;     // guidance table, as source texel indices
     int M = 0;                      // guidance entries per bin
@@ -282,30 +330,30 @@ template <int DP, int RP>
 // coherent set and runtime vector (the kernels wait on scattered reads; addresses known early
 // are fetched early). `bases` holds MAXB entries, those past `count` −1 (no texel index), so
 // the test for a duplicate is a fixed, branch-free scan.
-template <int RP, int MAXB>
-[[gnu::always_inline]] inline void addBase(const LevelView& L, int k, int32_t base,
-                                           int32_t* bases, int& count) {
+template <int RP, int MAXB, typename V>
+[[gnu::always_inline]] inline void addBase(const LevelView& L, int k, const V* vectors,
+                                           int32_t base, int32_t* bases, int& count) {
     bool seen = false;
     for (int i = 0; i < MAXB; ++i) seen |= bases[i] == base;
     if (seen) return;
     bases[count++] = base;
     __builtin_prefetch(L.K + size_t(base) * k);
-    __builtin_prefetch(L.R + size_t(base) * RP);
+    __builtin_prefetch(vectors + size_t(base) * RP);
 }
 
 // The guidance candidates (source texel indices) of target texel (x, y), their runtime vectors
-// prefetched.
-template <int RP>
-[[gnu::always_inline]] inline const int32_t* guidanceCandidates(const LevelView& L, int x,
-                                                                int y) {
+// (in `vectors`) prefetched.
+template <int RP, typename V>
+[[gnu::always_inline]] inline const int32_t* guidanceCandidates(const LevelView& L,
+                                                                const V* vectors, int x, int y) {
     const int32_t* guide = L.G + size_t(L.bin[size_t(y) * L.Wl + x]) * L.M;
-    for (int m = 0; m < L.M; ++m) __builtin_prefetch(L.R + size_t(guide[m]) * RP);
+    for (int m = 0; m < L.M; ++m) __builtin_prefetch(vectors + size_t(guide[m]) * RP);
     return guide;
 }
 
 // KC: the k of the k-coherence sets when it is known at compile time (the loops over a set
-// unroll), 0 for L.k.
-template <int DP, int RP, int KC>
+// unroll), 0 for L.k. I: the instruction set the caller is compiled for.
+template <int DP, int RP, int KC, Isa I>
 [[gnu::always_inline]] inline uint32_t correctCompact(const LevelView& L, const uint32_t* S,
                                                       int x, int y) {
     const int W = L.Wl, k = KC > 0 ? KC : L.k;
@@ -326,32 +374,44 @@ template <int DP, int RP, int KC>
     int32_t bases[kCompactSamples] = {-1, -1, -1, -1, -1};
     int baseCount = 0;
     for (int o = 0; o < kCompactSamples; ++o)
-        addBase<RP, kCompactSamples>(L, k,
-                    L.src.index(L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o])),
-                    bases, baseCount);
-    const int32_t* guide = guidanceCandidates<RP>(L, x, y);
+        addBase<RP, kCompactSamples>(
+            L, k, L.Rh,
+            L.src.index(L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o])), bases,
+            baseCount);
+    const int32_t* guide = guidanceCandidates<RP>(L, L.Rh, x, y);
 
     float q[RP];
     projectRuntime<DP, RP>(L, samples, kCompactSamples, q);
     const float* tq = L.Tq + (size_t(y) * W + x) * RP;
+    // The query in the units of the half-float table (a power of two: exact).
     const float g = L.guidance, ng = 1.0f - g;
-    for (int r = 0; r < RP; r += 8) {
+    Floats8 query[RP / 8];
+    for (int r = 0; r < RP / 8; ++r) {
         Floats8 qr, tr;
-        loadLanes(qr, q + r);
-        loadLanes(tr, tq + r);
-        storeLanes(q + r, qr * ng + tr * g);
+        loadLanes(qr, q + 8 * r);
+        loadLanes(tr, tq + 8 * r);
+        query[r] = (qr * ng + tr * g) * L.halfScale;
     }
 
     // The coherent candidates' runtime vectors, now that their sets have arrived.
     for (int b = 0; b < baseCount; ++b) {
         const int32_t* set = L.K + size_t(bases[b]) * k;
-        for (int j = 1; j < k; ++j) __builtin_prefetch(L.R + size_t(set[j]) * RP);
+        for (int j = 1; j < k; ++j) __builtin_prefetch(L.Rh + size_t(set[j]) * RP);
     }
 
     float best = INFINITY;
     int32_t bestIndex = -1;
     auto evaluate = [&](int32_t c, float factor) {
-        const float d = hsum(squaredDistance8<RP>(q, L.R + size_t(c) * RP)) * factor;
+        // The lane order of squaredDistance8.
+        v4 acc;
+        for (int r = 0; r < RP / 8; ++r) {
+            Floats8 candidate;
+            loadHalves<I>(candidate, L.Rh + size_t(c) * RP + 8 * r);
+            const Floats8 t = query[r] - candidate;
+            const Floats8 t2 = t * t;
+            acc = r == 0 ? lowHalf(t2) + highHalf(t2) : (acc + lowHalf(t2)) + highHalf(t2);
+        }
+        const float d = hsum(acc) * factor;
         if (d < best) {
             best = d;
             bestIndex = c;
@@ -390,12 +450,12 @@ template <int DP, int WIN, int RP, int KC>
         const int sx = wrapNear(x + L.windowOffsets[o].dx, W);  // levels are ≥ 2 texels
         const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
         nb[o] = S[size_t(sy) * W + sx];
-        addBase<RP, sources>(L, k,
+        addBase<RP, sources>(L, k, L.R,
                     L.src.index(L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
                                             -L.h * L.windowOffsets[o].dy)),
                     bases, baseCount);
     }
-    const int32_t* guide = guidanceCandidates<RP>(L, x, y);
+    const int32_t* guide = guidanceCandidates<RP>(L, L.R, x, y);
 
     float q[n][DP];
     const float g = L.guidance, ng = 1.0f - g;
@@ -519,34 +579,59 @@ __attribute__((target_clones("avx2", "default"))) void projectTargetRows(
 using CorrectRowFn = void (*)(const LevelView&, const uint32_t* S, uint32_t* out, int y, int x0,
                               int step);
 
-// The kernels are inlined here, so each is compiled for AVX2 and for baseline x86-64.
+// The kernels are inlined into these, so each is compiled for the row function's instruction set.
 template <uint32_t (*Correct)(const LevelView&, const uint32_t*, int, int)>
-__attribute__((target_clones("avx2", "default"))) void correctRow(
-    const LevelView& L, const uint32_t* S, uint32_t* out, int y, int x0, int step) {
+void correctRowBaseline(const LevelView& L, const uint32_t* S, uint32_t* out, int y, int x0,
+                        int step) {
     for (int x = x0; x < L.Wl; x += step) out[size_t(y) * L.Wl + x] = Correct(L, S, x, y);
+}
+#ifdef MG_SYNTHESIS_AVX2
+template <uint32_t (*Correct)(const LevelView&, const uint32_t*, int, int)>
+__attribute__((target("avx2,f16c"), flatten)) void correctRowAvx2(const LevelView& L,
+                                                                  const uint32_t* S,
+                                                                  uint32_t* out, int y, int x0,
+                                                                  int step) {
+    for (int x = x0; x < L.Wl; x += step) out[size_t(y) * L.Wl + x] = Correct(L, S, x, y);
+}
+#endif
+
+template <Isa I, uint32_t (*Correct)(const LevelView&, const uint32_t*, int, int)>
+CorrectRowFn rowFunction() {
+#ifdef MG_SYNTHESIS_AVX2
+    if constexpr (I == Isa::Avx2F16c) return correctRowAvx2<Correct>;
+#endif
+    return correctRowBaseline<Correct>;
 }
 
 // The default k of each mode (4 compact, 8 window) gets kernels with k fixed at compile time;
 // k = 0 picks the generic kernels, which read it at run time.
-template <int DP, int RP>
+template <int DP, int RP, Isa I>
 CorrectRowFn kernelFor(SynthesisNeighbourhood mode, int k) {
     switch (mode) {
         case SynthesisNeighbourhood::Compact:
-            return k == 4 ? correctRow<correctCompact<DP, RP, 4>>
-                          : correctRow<correctCompact<DP, RP, 0>>;
+            return k == 4 ? rowFunction<I, correctCompact<DP, RP, 4, I>>()
+                          : rowFunction<I, correctCompact<DP, RP, 0, I>>();
         case SynthesisNeighbourhood::Window3:
-            return k == 8 ? correctRow<correctWindow<DP, 3, RP, 8>>
-                          : correctRow<correctWindow<DP, 3, RP, 0>>;
+            return k == 8 ? rowFunction<I, correctWindow<DP, 3, RP, 8>>()
+                          : rowFunction<I, correctWindow<DP, 3, RP, 0>>();
         case SynthesisNeighbourhood::Window5:
-            return k == 8 ? correctRow<correctWindow<DP, 5, RP, 8>>
-                          : correctRow<correctWindow<DP, 5, RP, 0>>;
+            return k == 8 ? rowFunction<I, correctWindow<DP, 5, RP, 8>>()
+                          : rowFunction<I, correctWindow<DP, 5, RP, 0>>();
     }
     return nullptr;
 }
 
-CorrectRowFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP, int k) {
-    if (DP == 8) return RP == 8 ? kernelFor<8, 8>(mode, k) : kernelFor<8, 16>(mode, k);
-    return RP == 8 ? kernelFor<16, 8>(mode, k) : kernelFor<16, 16>(mode, k);
+template <Isa I>
+CorrectRowFn kernelFor(SynthesisNeighbourhood mode, int DP, int RP, int k) {
+    if (DP == 8) return RP == 8 ? kernelFor<8, 8, I>(mode, k) : kernelFor<8, 16, I>(mode, k);
+    return RP == 8 ? kernelFor<16, 8, I>(mode, k) : kernelFor<16, 16, I>(mode, k);
+}
+
+// The reference kernels (SynthesisParams::exhaustive) are the generic baseline ones.
+CorrectRowFn pickKernel(SynthesisNeighbourhood mode, int DP, int RP, int k, bool reference) {
+    if (reference) return kernelFor<Isa::Baseline>(mode, DP, RP, 0);
+    return cpuHasAvx2F16c() ? kernelFor<Isa::Avx2F16c>(mode, DP, RP, k)
+                            : kernelFor<Isa::Baseline>(mode, DP, RP, k);
 }
 
 // Window offsets sorted by ring (Chebyshev radius), raster order within a ring: the centre and
@@ -580,7 +665,8 @@ size_t SynthesisPrecompute::memoryBytes() const {
     for (const auto& l : levels)
         bytes += (l.appearance.size() + l.runtime.size() + l.runtimePca.basis.size()) *
                      sizeof(float) +
-                 (l.kCoherence.size() + l.guidanceTable.size()) * sizeof(int32_t);
+                 (l.kCoherence.size() + l.guidanceTable.size()) * sizeof(int32_t) +
+                 l.runtimeHalf.size() * sizeof(uint16_t);
     return bytes;
 }
 
@@ -616,6 +702,27 @@ int stackLevelCount(int W, int H, int maxLevels) {
 
 }  // namespace
 
+namespace {
+
+// The compact kernel's half-float copy of a level's runtime vectors (SynthesisLevel).
+void packRuntimeHalves(SynthesisLevel& level, SynthesisNeighbourhood mode) {
+    level.runtimeHalf.clear();
+    level.runtimeHalfScale = 1;
+    if (mode != SynthesisNeighbourhood::Compact) return;
+    float largest = 0;
+    for (float v : level.runtime) largest = std::max(largest, std::abs(v));
+    if (largest > 0) {
+        int exponent = 0;
+        std::frexp(largest, &exponent);  // largest < 2^exponent
+        level.runtimeHalfScale = std::ldexp(1.0f, std::clamp(14 - exponent, -100, 100));
+    }
+    level.runtimeHalf.resize(level.runtime.size());
+    for (size_t i = 0; i < level.runtime.size(); ++i)
+        level.runtimeHalf[i] = Imath::half(level.runtime[i] * level.runtimeHalfScale).bits();
+}
+
+}  // namespace
+
 void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppearance,
                              const CancelToken* cancel) {
     const int W = pre.width, H = pre.height;
@@ -634,6 +741,7 @@ void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppear
             maxNorm2 = std::max(maxNorm2, t);
         }
         level.maxTexelNorm = std::sqrt(maxNorm2);
+        if (!level.runtime.empty()) packRuntimeHalves(level, pre.params.neighbourhood);
         if (cancel) cancel->checkCancelled();
     }
 }
@@ -673,6 +781,7 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
         const Image projected = projectNeighbourhoods(level.runtimePca, planar, level.spacing,
                                                       cancel);
         level.runtime = interleave(projected, RP);
+        packRuntimeHalves(level, params.neighbourhood);
         const int exclusion = std::clamp(level.spacing, 1, std::max(1, std::min(W, H) / 8));
         const int stride = std::max(1, level.spacing / 2);
         const float* metricVectors = level.runtime.data();
@@ -777,6 +886,8 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.k = pre.params.k;
         view.E = level.appearance.data();
         view.R = level.runtime.data();
+        view.Rh = level.runtimeHalf.data();
+        view.halfScale = level.runtimeHalfScale;
         view.K = level.kCoherence.data();
         view.G = level.guidanceTable.data();
         view.M = pre.params.guidanceEntries;
@@ -838,7 +949,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         }
 
         const CorrectRowFn correctRowOf =
-            pickKernel(mode, DP, RP, params.exhaustive ? 0 : pre.params.k);
+            pickKernel(mode, DP, RP, pre.params.k, params.exhaustive);
         // In place is safe when the sub-lattice divides the torus: then no texel reads another
         // texel of its own sub-lattice. Otherwise results go through a staging buffer.
         const bool inPlace = Wl % lattice == 0 && Hl % lattice == 0;

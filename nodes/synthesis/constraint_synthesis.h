@@ -65,6 +65,11 @@ struct SynthesisLevel {
     std::vector<float> appearance;    // E_l: N × paddedDims
     NeighbourhoodPca runtimePca;      // of E_l's neighbourhoods (offsets at spacing 1 × h)
     std::vector<float> runtime;       // projected neighbourhoods: N × runtimePaddedDims
+    // Compact mode: `runtime` × runtimeHalfScale (a power of two that brings the largest
+    // component near 2^14) as IEEE half floats, what the kernel's candidate distances read:
+    // half the bytes at the scattered reads the kernel waits for. Derived, not cached.
+    std::vector<uint16_t> runtimeHalf;
+    float runtimeHalfScale = 1;
     std::vector<int32_t> kCoherence;  // N × k source texel indices v·W + u, the texel's own first
     // Guidance bins over the first guidanceDims appearance components of E_l.
     int guidanceDims = 0;
@@ -95,9 +100,9 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
                                         const CancelToken* cancel = nullptr,
                                         const ProgressFn& progress = {});
 
-// Recomputes what precomputeSynthesis derives cheaply (the box stack, the guidance bins and the
-// largest texel norm) into levels whose runtimePca, runtime and kCoherence are already filled
-// (after a disk-cache load).
+// Recomputes what precomputeSynthesis derives cheaply (the box stack, the guidance bins, the
+// largest texel norm and, where `runtime` is filled, the half-float runtime vectors) into levels
+// whose runtimePca, runtime and kCoherence are already filled (after a disk-cache load).
 void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppearance,
                              const CancelToken* cancel = nullptr);
 
@@ -109,9 +114,9 @@ struct SynthesisParams {
     int correctionPasses = 2;  // per level
     int levels = 0;            // 0: all the source stack allows and the target size supports
     // The reference kernels: window modes evaluate every candidate in full instead of ruling
-    // candidates out by their lower bound first, and every mode reads k at run time instead of
-    // running the kernels compiled for its default k. Same result, slower: what the tests
-    // compare against.
+    // candidates out by their lower bound first, and every mode runs its generic baseline
+    // kernel (k read at run time, no AVX2) instead of the one compiled for its default k and
+    // the processor. Same result, slower: what the tests compare against.
     bool exhaustive = false;
 };
 
