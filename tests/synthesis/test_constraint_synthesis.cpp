@@ -1,14 +1,18 @@
 // Constraint synthesis: valid coordinates, self-reproduction, guidance against unconstrained
 // synthesis, determinism across thread counts, the window kernels' bound pruning against the
-// exhaustive scan, tiling (wrap seam vs interior), the disk cache
+// exhaustive scan, the kernels for fixed k and the processor against the generic reference,
+// the compact kernel's half-float runtime vectors, tiling (wrap seam vs interior), the disk cache
 // (round trip, corrupted files rejected and rebuilt), the node (outputs, cancellation leaves no
 // cache entry) and the synthesized BTF view.
 #include <QTemporaryDir>
 #include <QtTest>
+
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+
+#include <Imath/half.h>
 
 #include "graph/atomic_file.h"
 #include "graph/evaluator.h"
@@ -258,6 +262,35 @@ private slots:
                                             .arg(dims)
                                             .arg(k)));
                 }
+    }
+
+    void compactRuntimeHalvesMatchTheFloats() {
+        // The compact kernel's half-float copy of each level's runtime vectors: the float
+        // vectors times a power of two that puts the largest component in [2^13, 2^14),
+        // rounded to the nearest half; window modes keep none.
+        const Fixture f = makeFixture(SynthesisNeighbourhood::Compact);
+        for (const SynthesisLevel& level : f.source.precompute.levels) {
+            QCOMPARE(level.runtimeHalf.size(), level.runtime.size());
+            int exponent = 0;
+            QCOMPARE(std::frexp(level.runtimeHalfScale, &exponent), 0.5f);
+            float largest = 0;
+            for (float v : level.runtime) largest = std::max(largest, std::abs(v));
+            QVERIFY(largest * level.runtimeHalfScale >= 8192 &&
+                    largest * level.runtimeHalfScale < 16384);
+            for (size_t i = 0; i < level.runtime.size(); ++i) {
+                Imath::half h;
+                h.setBits(level.runtimeHalf[i]);
+                const float scaled = level.runtime[i] * level.runtimeHalfScale;
+                // Half spacing below |scaled|: 2^(floor(log2 |scaled|) − 10), at least 2^−24.
+                const float ulp = std::max(std::ldexp(1.0f, std::ilogb(scaled) - 10),
+                                           std::ldexp(1.0f, -24));
+                QVERIFY2(std::abs(float(h) - scaled) <= 0.5f * ulp,
+                         qPrintable(QString("%1 → %2").arg(scaled).arg(float(h))));
+            }
+        }
+        const Fixture w = makeFixture(SynthesisNeighbourhood::Window5, 32);
+        for (const SynthesisLevel& level : w.source.precompute.levels)
+            QVERIFY(level.runtimeHalf.empty());
     }
 
     void fixedKKernelsMatchTheGenericOnes() {
