@@ -451,9 +451,9 @@ template <int DP, int WIN, int RP, int KC>
         const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
         nb[o] = S[size_t(sy) * W + sx];
         addBase<RP, sources>(L, k, L.R,
-                    L.src.index(L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
-                                            -L.h * L.windowOffsets[o].dy)),
-                    bases, baseCount);
+                             L.src.index(L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
+                                                     -L.h * L.windowOffsets[o].dy)),
+                             bases, baseCount);
     }
     const int32_t* guide = guidanceCandidates<RP>(L, L.R, x, y);
 
@@ -699,10 +699,6 @@ int stackLevelCount(int W, int H, int maxLevels) {
     while ((1 << levels) <= std::min(W, H) / 4) ++levels;
     return maxLevels > 0 ? std::min(levels, maxLevels) : levels;
 }
-
-}  // namespace
-
-namespace {
 
 // The compact kernel's half-float copy of a level's runtime vectors (SynthesisLevel).
 void packRuntimeHalves(SynthesisLevel& level, SynthesisNeighbourhood mode) {
