@@ -7,6 +7,7 @@
 #include <string>
 
 #include "graph/error.h"
+#include "graph/lanes8.h"
 #include "graph/parallel.h"
 
 namespace mg {
@@ -163,21 +164,36 @@ NeighbourhoodPca computeNeighbourhoodPca(const Image& image, const std::vector<O
 
 namespace {
 
-// acc[d · stride + x] += b[d] · src[(x + shift) mod W] for the D accumulator rows (b[d] = 0
-// skipped). The projection's hot loop: also compiled for AVX2 (the same multiplies and adds, no
-// FMA contraction, so the same bits) and picked at load time.
+// Eight texels × eight axes of a projected row, accumulated in registers: for every input j
+// (an offset o and a channel c, in that order) acc_d += b_d(j) · src_j[x], the terms with
+// b_d(j) = 0 skipped — the order and the terms the projection has always summed, so the result
+// is the same bit for bit whatever the instruction set (the AVX2 clone does the same IEEE
+// multiplies and adds, no FMA contraction). `src[j]` points into a wrap-padded copy of the
+// input row, shifted so that src[j][x] is the input at (x + o.dx · spacing) mod W; `coef` holds
+// the inputs' coefficients for these eight axes, eight per input; `dense[j]` says none of them
+// is zero. Rows are processed in blocks of eight texels; `out` has room for the last block.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void addShiftedRow(float* __restrict acc, size_t stride, int D, const float* __restrict src,
-                   int W, int shift, const float* b) {
-    const int split = W - shift;
-    for (int d = 0; d < D; ++d) {
-        if (b[d] == 0.0f) continue;
-        float* a = acc + size_t(d) * stride;
-        const float bd = b[d];
-        for (int x = 0; x < split; ++x) a[x] += bd * src[x + shift];
-        for (int x = split; x < W; ++x) a[x] += bd * src[x - split];
+void projectRowBlocks(float* const* out, const float* init, const float* const* src,
+                      const float* coef, const uint8_t* dense, int inputs, int blocks) {
+    for (int block = 0; block < blocks; ++block) {
+        const int x = 8 * block;
+        Floats8 acc[8];
+        for (int d = 0; d < 8; ++d)
+            for (int i = 0; i < 8; ++i) acc[d][i] = init[d];
+        for (int j = 0; j < inputs; ++j) {
+            Floats8 v;
+            loadLanes(v, src[j] + x);
+            const float* b = coef + 8 * j;
+            if (dense[j]) {
+                for (int d = 0; d < 8; ++d) acc[d] += v * b[d];
+            } else {
+                for (int d = 0; d < 8; ++d)
+                    if (b[d] != 0.0f) acc[d] += v * b[d];
+            }
+        }
+        for (int d = 0; d < 8; ++d) storeLanes(out[d] + x, acc[d]);
     }
 }
 
@@ -190,41 +206,77 @@ Image projectNeighbourhoods(const NeighbourhoodPca& pca, const Image& image, int
         throw Error("appearance space: the image has " + std::to_string(C) +
                     " channels, the projection expects " + std::to_string(pca.channels));
     const int M = pca.inputSize();
-    // Fold the channel weights into the basis and the means into a constant per axis.
-    std::vector<float> folded(size_t(D) * M);
-    std::vector<float> constant(D, 0.0f);
+    const int offsetCount = int(pca.offsets.size());
+    // Fold the channel weights into the basis and the means into a constant per axis; the axes
+    // go in groups of eight (the last one padded with zero axes), each group's coefficients
+    // input by input: coef[group][j · 8 + d] for input j = o · C + c.
+    const int groups = (D + 7) / 8;
+    std::vector<float> coef(size_t(groups) * M * 8, 0.0f);
+    std::vector<uint8_t> dense(size_t(groups) * M, 1);
+    std::vector<float> init(size_t(groups) * 8, 0.0f);
     for (int d = 0; d < D; ++d) {
         double k = 0;
         for (int i = 0; i < M; ++i) {
             const float b = pca.basis[size_t(d) * M + i];
-            folded[size_t(d) * M + i] = b * pca.channelWeights[i % C];
+            coef[(size_t(d / 8) * M + i) * 8 + d % 8] = b * pca.channelWeights[i % C];
             k += double(b) * pca.channelMean[i % C];
         }
-        constant[d] = float(k);
+        init[d] = -float(k);
     }
+    for (int g = 0; g < groups; ++g)
+        for (int i = 0; i < M; ++i)
+            for (int d = 0; d < 8; ++d)
+                if (8 * g + d < D && coef[(size_t(g) * M + i) * 8 + d] == 0.0f)
+                    dense[size_t(g) * M + i] = 0;
+    // The offsets' distinct rows (each input row is copied once per output row, with wrap
+    // padding as wide as the offsets reach horizontally).
+    std::vector<int> rowOf(offsetCount), rowDy;
+    int reach = 0;
+    for (int o = 0; o < offsetCount; ++o) {
+        const int dy = pca.offsets[o].dy;
+        auto it = std::find(rowDy.begin(), rowDy.end(), dy);
+        rowOf[o] = int(it - rowDy.begin());
+        if (it == rowDy.end()) rowDy.push_back(dy);
+        reach = std::max(reach, std::abs(pca.offsets[o].dx) * spacing);
+    }
+    const int blocks = (W + 7) / 8;
+    const int padded = reach + 8 * blocks + reach;
+
     std::vector<std::string> names;
     for (int d = 0; d < D; ++d) names.push_back("app" + std::to_string(d));
     Image out(W, H, names);
-    // A row's D accumulators live in a scratch block whose rows are one cache line more than
-    // the width apart: the output's planes (and the input's) are a power of two apart, so
-    // accumulating straight into them put every row touched into the same few cache sets.
-    const size_t stride = size_t(W) + 16;
     parallelForRows(
         H,
         [&](int y0, int y1) {
-            std::vector<float> rowAcc(size_t(D) * stride), coefs(static_cast<size_t>(D));
+            // Per thread: the wrap-padded input rows of one output row (by distinct row, then
+            // channel), the inputs' row pointers, eight output rows of whole blocks.
+            std::vector<float> rows(rowDy.size() * C * padded);
+            std::vector<const float*> src(static_cast<size_t>(M));
+            std::vector<float> outRows(size_t(8) * 8 * blocks);
+            float* outPointers[8];
+            for (int d = 0; d < 8; ++d) outPointers[d] = outRows.data() + size_t(d) * 8 * blocks;
             for (int y = y0; y < y1; ++y) {
-                for (int d = 0; d < D; ++d) std::fill_n(rowAcc.data() + d * stride, W, -constant[d]);
-                for (size_t o = 0; o < pca.offsets.size(); ++o) {
-                    const int yy = wrapIndex(y + pca.offsets[o].dy * spacing, H);
-                    const int shift = wrapIndex(pca.offsets[o].dx * spacing, W);
+                for (size_t r = 0; r < rowDy.size(); ++r) {
+                    const int yy = wrapIndex(y + rowDy[r] * spacing, H);
                     for (int c = 0; c < C; ++c) {
-                        for (int d = 0; d < D; ++d) coefs[d] = folded[size_t(d) * M + o * C + c];
-                        addShiftedRow(rowAcc.data(), stride, D, image.row(c, yy), W, shift,
-                                      coefs.data());
+                        float* row = rows.data() + (r * C + c) * padded;
+                        const float* in = image.row(c, yy);
+                        std::copy_n(in, W, row + reach);
+                        for (int i = 0; i < reach; ++i) row[i] = in[wrapIndex(i - reach, W)];
+                        for (int i = reach + W; i < padded; ++i) row[i] = in[wrapIndex(i - reach, W)];
                     }
                 }
-                for (int d = 0; d < D; ++d) std::copy_n(rowAcc.data() + d * stride, W, out.row(d, y));
+                for (int o = 0; o < offsetCount; ++o)
+                    for (int c = 0; c < C; ++c)
+                        src[size_t(o) * C + c] = rows.data() + (size_t(rowOf[o]) * C + c) * padded +
+                                                 reach + pca.offsets[o].dx * spacing;
+                for (int g = 0; g < groups; ++g) {
+                    projectRowBlocks(outPointers, init.data() + 8 * g, src.data(),
+                                     coef.data() + size_t(g) * M * 8, dense.data() + size_t(g) * M,
+                                     M, blocks);
+                    for (int d = 8 * g; d < std::min(D, 8 * g + 8); ++d)
+                        std::copy_n(outPointers[d - 8 * g], W, out.row(d, y));
+                }
             }
         },
         cancel, 4);

@@ -5,6 +5,7 @@
 #include <QtTest>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "graph/parallel.h"
@@ -104,6 +105,50 @@ private slots:
                                                 .arg(projected.at(x, y, d)).arg(s)));
                     }
                 }
+        }
+    }
+
+    void projectionSumsInInputOrderBitForBit() {
+        // The projection's documented arithmetic, in float: y_d = −k_d, then + (b_d,i · w_c) ·
+        // f_c(p + o·s) for the inputs i = o·C + c in order, zero coefficients skipped, with
+        // k_d = Σ_i b_d,i · mean_c in double. Checked bit for bit on awkward shapes: widths below
+        // and not a multiple of the eight-texel blocks, offsets reaching farther than the width,
+        // axis counts that are not a multiple of eight, a channel of weight zero (no terms).
+        struct Case { int w, h, channels, window, dims, spacing; };
+        for (const Case& k : {Case{9, 7, 3, 3, 5, 1}, Case{6, 5, 2, 5, 12, 3}, Case{3, 4, 4, 3, 16, 2},
+                              Case{17, 3, 3, 5, 8, 1}}) {
+            const Image img = randomImage(k.w, k.h, k.channels, unsigned(k.w * 31 + k.dims));
+            std::vector<float> weights(k.channels, 1.0f);
+            weights[1] = 0.0f;  // no terms from channel 1
+            weights[0] = 0.7f;
+            const std::vector<Offset> offsets = windowOffsets(k.window);
+            const NeighbourhoodPca pca =
+                computeNeighbourhoodPca(img, offsets, k.dims, weights, k.spacing);
+            const Image projected = projectNeighbourhoods(pca, img, k.spacing);
+            const int M = pca.inputSize(), C = k.channels;
+            for (int d = 0; d < pca.dims; ++d) {
+                double constant = 0;
+                for (int i = 0; i < M; ++i)
+                    constant += double(pca.basis[size_t(d) * M + i]) * pca.channelMean[i % C];
+                for (int y = 0; y < k.h; ++y)
+                    for (int x = 0; x < k.w; ++x) {
+                        float acc = -float(constant);
+                        for (int i = 0; i < M; ++i) {
+                            const float b = pca.basis[size_t(d) * M + i] * pca.channelWeights[i % C];
+                            if (b == 0.0f) continue;
+                            const Offset& o = offsets[size_t(i / C)];
+                            acc += b * img.atWrapped(x + o.dx * k.spacing, y + o.dy * k.spacing, i % C);
+                        }
+                        const float got = projected.at(x, y, d);
+                        QVERIFY2(std::memcmp(&acc, &got, sizeof acc) == 0,
+                                 qPrintable(QString("%1×%2, %3 dims, spacing %4: (%5,%6) axis %7: "
+                                                    "%8 vs %9")
+                                                .arg(k.w).arg(k.h).arg(pca.dims).arg(k.spacing)
+                                                .arg(x).arg(y).arg(d)
+                                                .arg(double(got), 0, 'g', 9)
+                                                .arg(double(acc), 0, 'g', 9)));
+                    }
+            }
         }
     }
 
