@@ -218,16 +218,13 @@ Image projectNeighbourhoods(const NeighbourhoodPca& pca, const Image& image, int
         double k = 0;
         for (int i = 0; i < M; ++i) {
             const float b = pca.basis[size_t(d) * M + i];
-            coef[(size_t(d / 8) * M + i) * 8 + d % 8] = b * pca.channelWeights[i % C];
+            const float folded = b * pca.channelWeights[i % C];
+            coef[(size_t(d / 8) * M + i) * 8 + d % 8] = folded;
+            if (folded == 0.0f) dense[size_t(d / 8) * M + i] = 0;
             k += double(b) * pca.channelMean[i % C];
         }
         init[d] = -float(k);
     }
-    for (int g = 0; g < groups; ++g)
-        for (int i = 0; i < M; ++i)
-            for (int d = 0; d < 8; ++d)
-                if (8 * g + d < D && coef[(size_t(g) * M + i) * 8 + d] == 0.0f)
-                    dense[size_t(g) * M + i] = 0;
     // The offsets' distinct rows (each input row is copied once per output row, with wrap
     // padding as wide as the offsets reach horizontally).
     std::vector<int> rowOf(offsetCount), rowDy;

@@ -28,26 +28,10 @@ namespace {
 typedef float v4 __attribute__((vector_size(16)));
 typedef int32_t v4i __attribute__((vector_size(16)));
 
-inline v4 load4(const float* p) {
-    v4 v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-}
-inline void store4(float* p, v4 v) { std::memcpy(p, &v, sizeof v); }
 // (v0 + v1) + (v2 + v3), with two shuffles and two additions instead of three of each.
 inline float hsum(v4 v) {
     const v4 pairs = v + __builtin_shuffle(v, v4i{1, 1, 3, 3});  // lanes 0, 2: v0 + v1, v2 + v3
     return pairs[0] + pairs[2];
-}
-
-template <int N>
-inline v4 squaredDistance4(const float* a, const float* b) {
-    v4 acc = {0, 0, 0, 0};
-    for (int i = 0; i < N; i += 4) {
-        const v4 t = load4(a + i) - load4(b + i);
-        acc += t * t;
-    }
-    return acc;
 }
 
 // Eight lanes (graph/lanes8.h): one AVX instruction where the caller is compiled for AVX2
@@ -57,20 +41,24 @@ inline v4 squaredDistance4(const float* a, const float* b) {
 inline v4 lowHalf(const Floats8& v) { return v4{v[0], v[1], v[2], v[3]}; }
 inline v4 highHalf(const Floats8& v) { return v4{v[4], v[5], v[6], v[7]}; }
 
-// squaredDistance4 for N a multiple of 8, bit-identical to it: lanes i and i + 4 of each
-// 8-float block land in lane i, in the same order.
-// The first block starts the sum without adding it to zero (0 + x is x for the squares, which
-// are never −0), which the compiler cannot know.
+// The lane order every distance of the kernels sums its squares in: lanes i and i + 4 of each
+// 8-float block of differences t land in lane i, block after block (what a 4-lane loop over
+// the floats would sum). The first block starts the sum without adding it to zero (0 + x is x
+// for the squares, which are never −0), which the compiler cannot know.
+inline v4 addSquares(v4 acc, const Floats8& t, bool firstBlock) {
+    const Floats8 t2 = t * t;
+    return firstBlock ? lowHalf(t2) + highHalf(t2) : (acc + lowHalf(t2)) + highHalf(t2);
+}
+
+// Σ (a − b)² over N floats (a multiple of 8), as four lane sums for hsum.
 template <int N>
 inline v4 squaredDistance8(const float* a, const float* b) {
-    v4 acc;
+    v4 acc{};
     for (int i = 0; i < N; i += 8) {
         Floats8 ai, bi;
         loadLanes(ai, a + i);
         loadLanes(bi, b + i);
-        const Floats8 t = ai - bi;
-        const Floats8 t2 = t * t;
-        acc = i == 0 ? lowHalf(t2) + highHalf(t2) : (acc + lowHalf(t2)) + highHalf(t2);
+        acc = addSquares(acc, ai - bi, i == 0);
     }
     return acc;
 }
@@ -402,14 +390,11 @@ template <int DP, int RP, int KC, Isa I>
     float best = INFINITY;
     int32_t bestIndex = -1;
     auto evaluate = [&](int32_t c, float factor) {
-        // The lane order of squaredDistance8.
-        v4 acc;
+        v4 acc{};
         for (int r = 0; r < RP / 8; ++r) {
             Floats8 candidate;
             loadHalves<I>(candidate, L.Rh + size_t(c) * RP + 8 * r);
-            const Floats8 t = query[r] - candidate;
-            const Floats8 t2 = t * t;
-            acc = r == 0 ? lowHalf(t2) + highHalf(t2) : (acc + lowHalf(t2)) + highHalf(t2);
+            acc = addSquares(acc, query[r] - candidate, r == 0);
         }
         const float d = hsum(acc) * factor;
         if (d < best) {
