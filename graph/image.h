@@ -43,6 +43,13 @@ inline int wrapIndex(int i, int n) {
 // Wraps i into [0, n) for i in [-n, 2n) without a division (hot loops).
 inline int wrapNear(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
 
+// floor(t) for |t| < 2³¹ in four instructions (the baseline x86-64 target has no rounding
+// instruction: std::floor is a long sequence there).
+inline int floorToInt(float t) {
+    const int i = int(t);
+    return i - int(t < float(i));
+}
+
 class Image final : public Data {
 public:
     Image() = default;

@@ -90,13 +90,6 @@ struct ScanRange {
 
 constexpr float kSlack = 1e-6f;  // tile units: widens the scanned disc against rounding
 
-// floor() for |t| < 2³¹ in four instructions (the baseline x86-64 target has no rounding
-// instruction: std::floor is a long sequence there).
-int floorToInt(float t) {
-    const int i = int(t);
-    return i - int(t < float(i));
-}
-
 // The ranges of grid candidates in the cells that reach into the disc of radius `reach` around
 // p (row by row, within [p − reach, p + reach]²), wrapped. A range crossing the tile border
 // carries the whole-tile shift (offX, offY) that brings its candidates next to p: (p − q) + off

@@ -12,6 +12,7 @@
 #include "graph/half_lanes.h"
 #include "graph/lanes8.h"
 #include "graph/parallel.h"
+#include "nodes/synthesis/jitter.h"
 #include "nodes/synthesis/k_coherence.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -94,15 +95,47 @@ uint64_t splitmix(uint64_t z) {
     return z ^ (z >> 31);
 }
 
-// Planar D-channel image → texel-interleaved, zero-padded to `padded` floats per texel.
-std::vector<float> interleave(const Image& img, int padded) {
-    const size_t N = img.pixelCount();
-    std::vector<float> out(N * padded, 0.0f);
-    parallelFor(0, int64_t(N), 8192, [&](int64_t i0, int64_t i1) {
-        for (int c = 0; c < img.channelCount(); ++c) {
-            const float* src = img.channel(c);
-            for (int64_t i = i0; i < i1; ++i) out[size_t(i) * padded + c] = src[i];
+// Rows y0..y1 of a level's starting coordinates: the coarser level's coordinates `up` (width
+// cw; null at the coarsest level: the source origin) upsampled, child (x, y) of texel
+// (x/2, y/2) offset by (x & 1, y & 1)·h, then jittered by up to `amplitude` source texels
+// (level l's hash of (x, y) and the seed).
+void seedRows(const SourceTorus src, const uint32_t* up, int cw, int h, int l, uint64_t seed,
+              float amplitude, int Wl, int y0, int y1, uint32_t* out) {
+    // An amplitude under half a texel (the finest level's, by default) moves nothing.
+    const bool moves = jitterOffset(amplitude, 0) != 0 || jitterOffset(amplitude, 0xFFFFFF) != 0;
+    for (int y = y0; y < y1; ++y) {
+        uint32_t* row = out + size_t(y) * Wl;
+        if (up) {
+            const uint32_t* parent = up + size_t(y / 2) * cw;
+            const int dv = (y & 1) * h;
+            for (int x = 0; x < Wl; ++x) row[x] = src.shift(parent[x / 2], (x & 1) * h, dv);
+        } else {
+            std::fill(row, row + Wl, 0u);
         }
+        if (!moves) continue;
+        const uint64_t rowKey = uint64_t(l) << 48 ^ uint64_t(y) << 24;
+        for (int x = 0; x < Wl; ++x) {
+            const uint64_t r = splitmix(seed ^ splitmix(rowKey ^ uint64_t(x)));
+            row[x] = src.shift(row[x], jitterOffset(amplitude, r & 0xFFFFFF),
+                               jitterOffset(amplitude, (r >> 32) & 0xFFFFFF));
+        }
+    }
+}
+
+// Planar D-channel image → texel-interleaved, zero-padded to `padded` floats per texel.
+template <typename Buffer = std::vector<float>>
+Buffer interleave(const Image& img, int padded) {
+    const size_t N = img.pixelCount();
+    const int D = img.channelCount();
+    Buffer out(N * padded);  // every float is written below
+    float* const dst = out.data();
+    parallelFor(0, int64_t(N), 8192, [&](int64_t i0, int64_t i1) {
+        for (int c = 0; c < D; ++c) {
+            const float* src = img.channel(c);
+            for (int64_t i = i0; i < i1; ++i) dst[size_t(i) * padded + c] = src[i];
+        }
+        for (int64_t i = i0; i < i1; ++i)
+            std::fill(dst + size_t(i) * padded + D, dst + size_t(i + 1) * padded, 0.0f);
     });
     return out;
 }
@@ -139,9 +172,8 @@ std::vector<float> coarsenStack(const std::vector<float>& finer, int W, int H, i
     return out;
 }
 
-std::vector<float> coarsenPyramid(const std::vector<float>& finer, int fw, int fh, int cw,
-                                  int ch, int padded) {
-    std::vector<float> out(size_t(cw) * ch * padded);
+PixelBuffer coarsenPyramid(const PixelBuffer& finer, int fw, int fh, int cw, int ch, int padded) {
+    PixelBuffer out(size_t(cw) * ch * padded);
     parallelForRows(ch, [&](int ya, int yb) {
         for (int y = ya; y < yb; ++y) {
             const int y0 = (2 * y) % fh, y1 = (2 * y + 1) % fh;
@@ -545,19 +577,49 @@ template <int DP, int WIN, int RP, int KC>
     return L.src.coord(coord[bestIndex]);
 }
 
-// The compact runtime vectors of target rows y0..y1 (the target's own neighbourhoods).
+// The compact runtime vectors of target rows y0..y1 (the target's own neighbourhoods). Four
+// texels at a time share each load of a basis column; each texel's sums are formed in the
+// order of projectRuntime's, so the results are the same.
 template <int DP, int RP>
 __attribute__((target_clones("avx2", "default"))) void projectTargetRows(
     const LevelView& L, float* out, int y0, int y1) {
-    for (int y = y0; y < y1; ++y)
-        for (int x = 0; x < L.Wl; ++x) {
-            const float* samples[kCompactSamples];
-            for (int o = 0; o < kCompactSamples; ++o)
-                samples[o] = L.T + (size_t(wrapNear(y + kCompactDy[o], L.Hl)) * L.Wl +
-                                    wrapNear(x + kCompactDx[o], L.Wl)) * DP;
-            projectRuntime<DP, RP>(L, samples, kCompactSamples,
-                                   out + (size_t(y) * L.Wl + x) * RP);
+    constexpr int B = 4;
+    const int W = L.Wl;
+    for (int y = y0; y < y1; ++y) {
+        const float* rows[kCompactSamples];
+        for (int o = 0; o < kCompactSamples; ++o)
+            rows[o] = L.T + size_t(wrapNear(y + kCompactDy[o], L.Hl)) * W * DP;
+        auto sampleOf = [&](int x, int o) { return rows[o] + wrapNear(x + kCompactDx[o], W) * DP; };
+        int x = 0;
+        for (; x + B <= W; x += B) {
+            const float* samples[B][kCompactSamples];
+            Floats8 acc[B][RP / 8];
+            for (int t = 0; t < B; ++t) {
+                for (int o = 0; o < kCompactSamples; ++o) samples[t][o] = sampleOf(x + t, o);
+                for (int r = 0; r < RP / 8; ++r) {
+                    loadLanes(acc[t][r], L.cq + 8 * r);
+                    acc[t][r] = -acc[t][r];
+                }
+            }
+            for (int o = 0; o < kCompactSamples; ++o) {
+                const float* b = L.Bq + size_t(o) * DP * RP;
+                for (int i = 0; i < DP; ++i)
+                    for (int r = 0; r < RP / 8; ++r) {
+                        Floats8 column;
+                        loadLanes(column, b + i * RP + 8 * r);
+                        for (int t = 0; t < B; ++t) acc[t][r] += column * samples[t][o][i];
+                    }
+            }
+            for (int t = 0; t < B; ++t)
+                for (int r = 0; r < RP / 8; ++r)
+                    storeLanes(out + (size_t(y) * W + x + t) * RP + 8 * r, acc[t][r]);
         }
+        for (; x < W; ++x) {
+            const float* samples[kCompactSamples];
+            for (int o = 0; o < kCompactSamples; ++o) samples[o] = sampleOf(x, o);
+            projectRuntime<DP, RP>(L, samples, kCompactSamples, out + (size_t(y) * W + x) * RP);
+        }
+    }
 }
 
 // One row of a sub-lattice: texels x0, x0 + step, … of row y, from S into out.
@@ -810,10 +872,10 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
 
     // Target pyramid (box means), sizes halving with rounding up.
     std::vector<int> lw(levelCount), lh(levelCount);
-    std::vector<std::vector<float>> targetLevels_(levelCount);
+    std::vector<PixelBuffer> targetLevels_(levelCount);
     lw[0] = Wt;
     lh[0] = Ht;
-    targetLevels_[0] = interleave(targetAppearance, DP);
+    targetLevels_[0] = interleave<PixelBuffer>(targetAppearance, DP);
     for (int l = 1; l < levelCount; ++l) {
         lw[l] = (lw[l - 1] + 1) / 2;
         lh[l] = (lh[l - 1] + 1) / 2;
@@ -825,9 +887,17 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
     const int lattice = mode == SynthesisNeighbourhood::Window5 ? 3 : 2;
     const float penalty = 1.0f + params.coherence;
 
-    std::vector<uint32_t> current, staged, coarser;
-    std::vector<float> targetRuntime, basis, constant;
-    std::vector<int32_t> bins;
+    // Per-level buffers, written in full before they are read (so not zero-filled), sized
+    // for the finest level once.
+    std::vector<uint32_t, DefaultInitAllocator<uint32_t>> current, staged, coarser;
+    std::vector<int32_t, DefaultInitAllocator<int32_t>> bins;
+    PixelBuffer targetRuntime;
+    std::vector<float> basis, constant;
+    const size_t finest = size_t(Wt) * Ht;
+    current.reserve(finest);
+    coarser.reserve(finest);
+    bins.reserve(finest);
+    if (compact) targetRuntime.reserve(finest * RP);
     std::vector<int> sourceOffsetFloats;
 
     for (int l = levelCount - 1; l >= 0; --l) {
@@ -835,31 +905,17 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         const int Wl = lw[l], Hl = lh[l], h = level.spacing;
         const size_t Nl = size_t(Wl) * Hl;
 
-        // Upsample the coarser level's coordinates (or start from the origin), then jitter, in
-        // one pass.
+        // Upsample the coarser level's coordinates (or start from the origin), then jitter.
         current.resize(Nl);
-        const bool upsample = l < levelCount - 1;
-        const float amplitude = float(h) * params.jitter;
-        const int cw = upsample ? lw[l + 1] : 0;
-        parallelForRows(Hl, [&](int y0, int y1) {
-            for (int y = y0; y < y1; ++y)
-                for (int x = 0; x < Wl; ++x) {
-                    uint32_t c = 0;
-                    if (upsample)
-                        c = src.shift(coarser[size_t(y / 2) * cw + x / 2], (x & 1) * h, (y & 1) * h);
-                    if (params.jitter > 0) {
-                        const uint64_t r =
-                            splitmix(params.seed ^ splitmix(uint64_t(l) << 48 ^
-                                                            uint64_t(y) << 24 ^ uint64_t(x)));
-                        const float zx = float(r & 0xFFFFFF) / float(0xFFFFFF) * 2.0f - 1.0f;
-                        const float zy = float((r >> 32) & 0xFFFFFF) / float(0xFFFFFF) * 2.0f - 1.0f;
-                        const int du = int(std::floor(amplitude * zx + 0.5f));
-                        const int dv = int(std::floor(amplitude * zy + 0.5f));
-                        c = src.shift(c, du, dv);
-                    }
-                    current[size_t(y) * Wl + x] = c;
-                }
-        }, nullptr, 32);
+        {
+            const uint32_t* up = l < levelCount - 1 ? coarser.data() : nullptr;
+            const int cw = up ? lw[l + 1] : 0;
+            uint32_t* const out = current.data();
+            parallelForRows(Hl, [&, up, cw, out](int y0, int y1) {
+                seedRows(src, up, cw, h, l, params.seed, float(h) * params.jitter, Wl, y0, y1,
+                         out);
+            }, nullptr, 32);
+        }
 
         LevelView view;
         view.src = src;
@@ -909,7 +965,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             view.cq = constant.data();
         }
         if (compact) {
-            targetRuntime.assign(Nl * RP, 0.0f);
+            targetRuntime.resize(Nl * RP);  // projectTargetRows writes every float
             const auto project =
                 DP == 8 ? (RP == 8 ? projectTargetRows<8, 8> : projectTargetRows<8, 16>)
                         : (RP == 8 ? projectTargetRows<16, 8> : projectTargetRows<16, 16>);
@@ -941,8 +997,10 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                 if (sx >= Wl || sy >= Hl) continue;
                 const int rows = (Hl - sy + lattice - 1) / lattice;
                 const int texelsPerRow = (Wl - sx + lattice - 1) / lattice;
-                // ~512 texels per task: coarse levels too are shared between the threads.
-                const int grain = std::max(1, 512 / std::max(1, texelsPerRow));
+                // ~512 texels per task, and sub-passes of 128 texels or more in at least
+                // four tasks, so coarse levels too are shared between the threads.
+                int grain = std::max(1, 512 / std::max(1, texelsPerRow));
+                if (rows * texelsPerRow >= 128) grain = std::max(1, std::min(grain, rows / 4));
                 uint32_t* out = inPlace ? current.data() : staged.data();
                 parallelFor(0, rows, grain, [&](int64_t r0, int64_t r1) {
                     for (int64_t r = r0; r < r1; ++r)
@@ -963,19 +1021,31 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                            Image::single(Wt, Ht, "error"), levelCount};
     const float* E0 = pre.levels[0].appearance.data();
     const float* T0 = targetLevels_[0].data();
+    const int dims = pre.dims;
     parallelForRows(Ht, [&](int y0, int y1) {
-        for (int y = y0; y < y1; ++y)
+        // The source vectors are scattered reads: fetched a few texels ahead.
+        constexpr int kAhead = 8;
+        const size_t i0 = size_t(y0) * Wt, i1 = size_t(y1) * Wt;
+        for (size_t i = i0; i < std::min(i1, i0 + kAhead); ++i)
+            __builtin_prefetch(E0 + size_t(src.index(coarser[i])) * DP);
+        for (int y = y0; y < y1; ++y) {
+            float* u = &result.coords.u(0, y);
+            float* v = &result.coords.v(0, y);
+            float* error = result.guidanceError.row(0, y);
             for (int x = 0; x < Wt; ++x) {
                 const size_t i = size_t(y) * Wt + x;
+                if (i + kAhead < i1)
+                    __builtin_prefetch(E0 + size_t(src.index(coarser[i + kAhead])) * DP);
                 const uint32_t c = coarser[i];
-                result.coords.u(x, y) = float(coordU(c));
-                result.coords.v(x, y) = float(coordV(c));
+                u[x] = float(coordU(c));
+                v[x] = float(coordV(c));
                 const float* e = E0 + size_t(src.index(c)) * DP;
                 const float* t = T0 + i * DP;
                 float s = 0;
-                for (int d = 0; d < pre.dims; ++d) s += (t[d] - e[d]) * (t[d] - e[d]);
-                result.guidanceError.at(x, y) = std::sqrt(s);
+                for (int d = 0; d < dims; ++d) s += (t[d] - e[d]) * (t[d] - e[d]);
+                error[x] = std::sqrt(s);
             }
+        }
     }, cancel, 16);
     return result;
 }

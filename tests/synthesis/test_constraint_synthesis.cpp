@@ -20,6 +20,7 @@
 #include "nodes/btf/acquire.h"
 #include "nodes/io/image_file.h"
 #include "nodes/register_all.h"
+#include "nodes/synthesis/jitter.h"
 #include "nodes/synthesis/synthesis_pipeline.h"
 #include "nodes/synthesis/synthesized_btf.h"
 
@@ -305,6 +306,31 @@ private slots:
             QVERIFY(fixed.coords.uPlane() == generic.coords.uPlane());
             QVERIFY(fixed.coords.vPlane() == generic.coords.vPlane());
         }
+    }
+
+    // The synthesis skips a level's jitter when the offsets of the extreme bit patterns are
+    // both 0, which is right only if the offset never decreases as the bits grow. Checked for
+    // every bit pattern, against round(amplitude · ζ) in double precision too.
+    void jitterOffsetsAreMonotoneAndBounded() {
+        for (float amplitude : {0.0f, 0.3f, 0.6f, 1.2f, 2.4f, 38.4f}) {
+            int previous = jitterOffset(amplitude, 0);
+            for (uint64_t bits = 1; bits <= 0xFFFFFF; ++bits) {
+                const int offset = jitterOffset(amplitude, bits);
+                if (offset < previous)
+                    QFAIL(qPrintable(QString("amplitude %1: offset falls at bits %2")
+                                         .arg(amplitude).arg(bits)));
+                previous = offset;
+                if (bits % 4099 == 0) {
+                    const double z = double(bits) / double(0xFFFFFF) * 2 - 1;
+                    QVERIFY(std::abs(offset - std::floor(amplitude * z + 0.5)) <= 1);
+                }
+            }
+            QCOMPARE(jitterOffset(amplitude, 0), int(std::floor(0.5 - amplitude)));
+            QCOMPARE(jitterOffset(amplitude, 0xFFFFFF), int(std::floor(amplitude + 0.5)));
+        }
+        // The default jitter (0.3 of the spacing) moves nothing at the finest level.
+        QCOMPARE(jitterOffset(0.3f, 0), 0);
+        QCOMPARE(jitterOffset(0.3f, 0xFFFFFF), 0);
     }
 
     void seamIsNoWorseThanInterior() {
