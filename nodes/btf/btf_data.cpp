@@ -1,5 +1,8 @@
 #include "nodes/btf/btf_data.h"
 
+#include <algorithm>
+#include <vector>
+
 #include <glm/geometric.hpp>
 
 #include "graph/error.h"
@@ -20,6 +23,20 @@ BtfData::BtfData(int width, int height, AngularSampling lights, AngularSampling 
 glm::vec3 BtfData::value(int x, int y, int light, int view) const {
     const half* p = abrdf(x, y) + (size_t(view) * lights_.directions.size() + light) * 3;
     return {float(p[0]), float(p[1]), float(p[2])};
+}
+
+void BtfData::blend(const int* x, const int* y, int n, const DirectionBlend& b,
+                    glm::vec3* out) const {
+    const size_t lights = lights_.directions.size();
+    for (int i = 0; i < n; ++i) {
+        const half* a = abrdf(x[i], y[i]);
+        glm::vec3 sum(0.0f);
+        for (int k = 0; k < b.count; ++k) {
+            const half* p = a + (size_t(b.view[k]) * lights + b.light[k]) * 3;
+            sum += b.weight[k] * glm::vec3(float(p[0]), float(p[1]), float(p[2]));
+        }
+        out[i] = sum;
+    }
 }
 
 void BtfData::set(int x, int y, int light, int view, const glm::vec3& rgb) {
@@ -114,16 +131,24 @@ int nearestDirection(const AngularSampling& sampling, const glm::vec3& dir) {
 
 Image btfFrontalImage(const Btf& btf) {
     const glm::vec3 up(0.0f, 0.0f, 1.0f);
-    int l = nearestDirection(btf.lights(), up), v = nearestDirection(btf.views(), up);
-    Image img(btf.width(), btf.height(), {"R", "G", "B"});
+    const int l = nearestDirection(btf.lights(), up), v = nearestDirection(btf.views(), up);
+    const float one = 1.0f;
+    const DirectionBlend frontal{1, &l, &v, &one};
+    const int w = btf.width();
+    Image img = Image::uninitialised(w, btf.height(), {"R", "G", "B"});
     parallelForRows(btf.height(), [&](int y0, int y1) {
-        for (int y = y0; y < y1; ++y)
-            for (int x = 0; x < btf.width(); ++x) {
-                glm::vec3 c = btf.value(x, y, l, v);
-                img.at(x, y, 0) = c.x;
-                img.at(x, y, 1) = c.y;
-                img.at(x, y, 2) = c.z;
+        std::vector<int> xs(w), ys(w);
+        std::vector<glm::vec3> c(w);
+        for (int x = 0; x < w; ++x) xs[x] = x;
+        for (int y = y0; y < y1; ++y) {
+            std::fill(ys.begin(), ys.end(), y);
+            btf.blend(xs.data(), ys.data(), w, frontal, c.data());
+            for (int x = 0; x < w; ++x) {
+                img.at(x, y, 0) = c[x].x;
+                img.at(x, y, 1) = c[x].y;
+                img.at(x, y, 2) = c[x].z;
             }
+        }
     });
     return img;
 }

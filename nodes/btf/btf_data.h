@@ -28,6 +28,8 @@ public:
     const AngularSampling& lights() const override { return lights_; }
     const AngularSampling& views() const override { return views_; }
     glm::vec3 value(int x, int y, int light, int view) const override;
+    void blend(const int* x, const int* y, int n, const DirectionBlend& b,
+               glm::vec3* out) const override;
     size_t memoryBytes() const override;
     uint64_t contentHash() const override;
 

@@ -75,22 +75,25 @@ Image renderBtf(const BtfInterpolator& interp, const Btf& btf,
         throw Error("render.btf: intensity × 2^exposure must be a finite number ≥ 0");
 
     const PairWeights pw = pairWeights(interp, directions.light(), directions.view());
+    const DirectionBlend blend{pw.count, pw.light, pw.view, pw.weight};
     const int w = btf.width(), h = btf.height();
-    Image img(w, h, {"R", "G", "B"});
+    Image img = Image::uninitialised(w, h, {"R", "G", "B"});
     parallelForRows(
         h,
         [&](int y0, int y1) {
+            std::vector<int> xs(w), ys(w);
+            std::vector<glm::vec3> sums(w);
+            for (int x = 0; x < w; ++x) xs[x] = x;
             for (int y = y0; y < y1; ++y) {
+                std::fill(ys.begin(), ys.end(), y);
+                btf.blend(xs.data(), ys.data(), w, blend, sums.data());
                 float* r = img.row(0, y);
                 float* g = img.row(1, y);
                 float* b = img.row(2, y);
                 for (int x = 0; x < w; ++x) {
-                    glm::vec3 sum(0.0f);
-                    for (int k = 0; k < pw.count; ++k)
-                        sum += pw.weight[k] * btf.value(x, y, pw.light[k], pw.view[k]);
-                    r[x] = sum.x * scale;
-                    g[x] = sum.y * scale;
-                    b[x] = sum.z * scale;
+                    r[x] = sums[x].x * scale;
+                    g[x] = sums[x].y * scale;
+                    b[x] = sums[x].z * scale;
                 }
             }
         },

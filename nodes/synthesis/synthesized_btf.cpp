@@ -1,5 +1,6 @@
 #include "nodes/synthesis/synthesized_btf.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -25,6 +26,25 @@ SynthesizedBtf::SynthesizedBtf(CoordMapPtr coords, BtfPtr source)
     for (size_t i = 0; i < n; ++i) {
         sourceX_[i] = wrapIndex(int(std::lround(coords_->uPlane()[i])), source_->width());
         sourceY_[i] = wrapIndex(int(std::lround(coords_->vPlane()[i])), source_->height());
+    }
+}
+
+void SynthesizedBtf::blend(const int* x, const int* y, int n, const DirectionBlend& b,
+                           glm::vec3* out) const {
+    constexpr int kChunk = 256;
+    int sx[kChunk], sy[kChunk];
+    for (int i0 = 0; i0 < n; i0 += kChunk) {
+        const int m = std::min(kChunk, n - i0);
+        for (int j = 0; j < m; ++j) {
+            const int xi = x[i0 + j], yi = y[i0 + j];
+            const bool inside = xi >= 0 && xi < width_ && yi >= 0 && yi < height_;
+            const size_t t = inside ? size_t(yi) * width_ + xi
+                                    : size_t(wrapIndex(yi, height_)) * width_ +
+                                          size_t(wrapIndex(xi, width_));
+            sx[j] = sourceX_[t];
+            sy[j] = sourceY_[t];
+        }
+        source_->blend(sx, sy, m, b, out + i0);
     }
 }
 

@@ -23,6 +23,9 @@ public:
         const size_t i = size_t(wrapIndex(y, height_)) * width_ + size_t(wrapIndex(x, width_));
         return source_->value(sourceX_[i], sourceY_[i], light, view);
     }
+    // The source's blend at the mapped texels, one call into the source per chunk of texels.
+    void blend(const int* x, const int* y, int n, const DirectionBlend& b,
+               glm::vec3* out) const override;
     size_t memoryBytes() const override;
     uint64_t contentHash() const override;
 

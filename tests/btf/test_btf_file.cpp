@@ -46,6 +46,26 @@ void patch(std::string& bytes, size_t offset, T value) {
 class TestBtfFile : public QObject {
     Q_OBJECT
 private slots:
+    // blend() (what renderers call per row) is the weighted sum of value() in pair order, bit
+    // for bit, at any list of texels; the base class's default gives the same.
+    void blendIsTheWeightedSumOfValues() {
+        const BtfData btf = makeBtf(6, 5);
+        const int light[] = {3, 12, 0, 3}, view[] = {80, 0, 41, 7};
+        const float weight[] = {0.3f, 0.25f, 0.45f, -0.125f};
+        const DirectionBlend blend{4, light, view, weight};
+        std::vector<int> xs, ys;
+        for (int i = 0; i < 30; ++i) xs.push_back((i * 7) % 6), ys.push_back((i * 3 + 1) % 5);
+        std::vector<glm::vec3> out(xs.size()), byDefault(xs.size());
+        btf.blend(xs.data(), ys.data(), int(xs.size()), blend, out.data());
+        btf.Btf::blend(xs.data(), ys.data(), int(xs.size()), blend, byDefault.data());
+        for (size_t i = 0; i < xs.size(); ++i) {
+            glm::vec3 sum(0.0f);
+            for (int k = 0; k < 4; ++k) sum += weight[k] * btf.value(xs[i], ys[i], light[k], view[k]);
+            QVERIFY(std::memcmp(&out[i], &sum, sizeof sum) == 0);
+            QVERIFY(std::memcmp(&byDefault[i], &sum, sizeof sum) == 0);
+        }
+    }
+
     void roundTripIsBitExact() {
         QTemporaryDir dir;
         std::string path = dir.filePath("a.mgbtf").toStdString();

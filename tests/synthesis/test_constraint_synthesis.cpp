@@ -561,6 +561,25 @@ private slots:
                                 source->value((x * 5 + y) % 16, (y * 3 + 1) % 16, l, v));
         // Wrapping on the target torus.
         QVERIFY(view.value(-1, 12, 0, 0) == view.value(7, 0, 0, 0));
+        // blend() is the source's blend at the mapped texels, also past the chunk of texels
+        // it hands to the source at once (256) and for texels outside the target (wrapped).
+        const int light[] = {0, 5}, view2[] = {3, 3};
+        const float weight[] = {0.75f, 0.25f};
+        const DirectionBlend blend{2, light, view2, weight};
+        std::vector<int> xs, ys, sx, sy;
+        for (int i = 0; i < 300; ++i) {
+            xs.push_back(i % 10 - 1), ys.push_back(i / 10 % 14 - 1);
+            const int x = (xs.back() + 8) % 8, y = (ys.back() + 12) % 12;
+            sx.push_back((x * 5 + y) % 16), sy.push_back((y * 3 + 1) % 16);
+        }
+        std::vector<glm::vec3> got(300), expected(300), byDefault(300);
+        view.blend(xs.data(), ys.data(), 300, blend, got.data());
+        source->blend(sx.data(), sy.data(), 300, blend, expected.data());
+        view.Btf::blend(xs.data(), ys.data(), 300, blend, byDefault.data());
+        for (int i = 0; i < 300; ++i) {
+            QVERIFY(got[i] == expected[i]);
+            QVERIFY(got[i] == byDefault[i]);
+        }
         // A map for another source size is refused.
         auto wrong = std::make_shared<CoordMap>(4, 4, 8, 8);
         QVERIFY_THROWS_EXCEPTION(Error, SynthesizedBtf(wrong, source));
