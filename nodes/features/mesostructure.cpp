@@ -92,10 +92,15 @@ const PolarTable& polarTable() {
 // period ahead (at most kSegmentLines + 1).
 constexpr int kSegmentLines = 32;
 
+struct HullPoint {
+    float position, height;
+};
+
 struct SweepScratch {
     std::vector<float> heights, fwdSegment, bwdSegment;  // one segment's heights and slopes
     std::vector<float> lastRow;
-    std::vector<int> stack, rowOffset;
+    std::vector<HullPoint> stack;
+    std::vector<int> rowOffset;
     std::vector<float> rowFrac;
     std::vector<float> fwdPlane, bwdPlane;  // a transposed task's line slopes
 };
@@ -140,29 +145,32 @@ void linesToTexelsTransposed(const float* plane, int w, int h, const float* rowF
 // hull of the steps ahead (forward: towards larger j) or behind, kept on `stack`; step j's
 // slope goes to dst[j − w]. Hull points under the line from j to the next one are popped: they
 // are no horizon for j nor for any step after it in the sweep.
+// The hull holds each point's step index and height as floats, side by side: indices are below
+// 2²⁴, so distances between them are exact, as they were in int.
 template <bool Forward>
-void hullSweep(const float* heights, int length, int w, int end, float stepLength, int* stack,
-               float* dst) {
+void hullSweep(const float* heights, int length, int w, int end, float stepLength,
+               HullPoint* stack, float* dst) {
     int top = 0;  // stack[0..top) holds the hull
     const int first = Forward ? length - 1 : 0, last = Forward ? w - 1 : end, step = Forward ? -1 : 1;
     for (int j = first; j != last; j += step) {
-        const float hj = heights[j];
+        const float hj = heights[j], fj = float(j);
         // Distances from j along the sweep's direction of view (positive).
-        auto ahead = [j](int p) { return float(Forward ? p - j : j - p); };
+        auto ahead = [fj](const HullPoint& p) { return Forward ? p.position - fj : fj - p.position; };
         while (top >= 2) {
-            const int p = stack[top - 1], q = stack[top - 2];
-            if ((heights[p] - hj) * ahead(q) <= (heights[q] - hj) * ahead(p)) --top;
+            const HullPoint& p = stack[top - 1];
+            const HullPoint& q = stack[top - 2];
+            if ((p.height - hj) * ahead(q) <= (q.height - hj) * ahead(p)) --top;
             else break;
         }
         if (Forward ? j < end : j >= w) {
             float slope = 0.0f;
             if (top >= 1) {
-                const int p = stack[top - 1];
-                slope = (heights[p] - hj) / (ahead(p) * stepLength);
+                const HullPoint& p = stack[top - 1];
+                slope = (p.height - hj) / (ahead(p) * stepLength);
             }
             dst[j - w] = std::max(slope, 0.0f);
         }
-        stack[top++] = j;
+        stack[top++] = {fj, hj};
     }
 }
 
@@ -199,7 +207,7 @@ void sweepLinePair(const float* hf, int w, int h, double dy, float* fwd, float* 
     sc.fwdSegment.resize(size_t(segmentLines) * w);
     sc.bwdSegment.resize(size_t(segmentLines) * w);
     float* heights = sc.heights.data();
-    int* stack = sc.stack.data();
+    HullPoint* stack = sc.stack.data();
     const int* rowOffset = sc.rowOffset.data();
     const float* rowFrac = sc.rowFrac.data();
     // Start row of line i of loop s (i may run one past either end: the loop is closed).
