@@ -133,23 +133,33 @@ Image btfFrontalImage(const Btf& btf) {
     const glm::vec3 up(0.0f, 0.0f, 1.0f);
     const int l = nearestDirection(btf.lights(), up), v = nearestDirection(btf.views(), up);
     const float one = 1.0f;
-    const DirectionBlend frontal{1, &l, &v, &one};
+    return blendedBtfImage(btf, DirectionBlend{1, &l, &v, &one}, 1.0f);
+}
+
+Image blendedBtfImage(const Btf& btf, const DirectionBlend& blend, float scale,
+                      const CancelToken* cancel) {
     const int w = btf.width();
     Image img = Image::uninitialised(w, btf.height(), {"R", "G", "B"});
-    parallelForRows(btf.height(), [&](int y0, int y1) {
-        std::vector<int> xs(w), ys(w);
-        std::vector<glm::vec3> c(w);
-        for (int x = 0; x < w; ++x) xs[x] = x;
-        for (int y = y0; y < y1; ++y) {
-            std::fill(ys.begin(), ys.end(), y);
-            btf.blend(xs.data(), ys.data(), w, frontal, c.data());
-            for (int x = 0; x < w; ++x) {
-                img.at(x, y, 0) = c[x].x;
-                img.at(x, y, 1) = c[x].y;
-                img.at(x, y, 2) = c[x].z;
+    parallelForRows(
+        btf.height(),
+        [&](int y0, int y1) {
+            std::vector<int> xs(w), ys(w);
+            std::vector<glm::vec3> sums(w);
+            for (int x = 0; x < w; ++x) xs[x] = x;
+            for (int y = y0; y < y1; ++y) {
+                std::fill(ys.begin(), ys.end(), y);
+                btf.blend(xs.data(), ys.data(), w, blend, sums.data());
+                float* r = img.row(0, y);
+                float* g = img.row(1, y);
+                float* b = img.row(2, y);
+                for (int x = 0; x < w; ++x) {
+                    r[x] = sums[x].x * scale;
+                    g[x] = sums[x].y * scale;
+                    b[x] = sums[x].z * scale;
+                }
             }
-        }
-    });
+        },
+        cancel);
     return img;
 }
 

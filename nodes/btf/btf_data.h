@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "graph/btf.h"
+#include "graph/cancel.h"
 #include "graph/image.h"
 #include "nodes/btf/angular_sampling.h"
 
@@ -73,6 +74,10 @@ Image btfSlice(const Btf& btf, const glm::vec3& wi, const glm::vec3& wo);
 // The image for the sampled directions closest to frontal light and frontal view (no
 // interpolation): the preview every BTF source shows.
 Image btfFrontalImage(const Btf& btf);
+// The blend of direction pairs at every texel × `scale`, as an RGB image (Btf::blend a row at a
+// time, in parallel).
+Image blendedBtfImage(const Btf& btf, const DirectionBlend& blend, float scale,
+                      const CancelToken* cancel = nullptr);
 // Index of the sampled direction closest to `dir`.
 int nearestDirection(const AngularSampling& sampling, const glm::vec3& dir);
 // Content hash of any Btf from its sizes, directions and values (slow for large BTFs).

@@ -75,30 +75,8 @@ Image renderBtf(const BtfInterpolator& interp, const Btf& btf,
         throw Error("render.btf: intensity × 2^exposure must be a finite number ≥ 0");
 
     const PairWeights pw = pairWeights(interp, directions.light(), directions.view());
-    const DirectionBlend blend{pw.count, pw.light, pw.view, pw.weight};
-    const int w = btf.width(), h = btf.height();
-    Image img = Image::uninitialised(w, h, {"R", "G", "B"});
-    parallelForRows(
-        h,
-        [&](int y0, int y1) {
-            std::vector<int> xs(w), ys(w);
-            std::vector<glm::vec3> sums(w);
-            for (int x = 0; x < w; ++x) xs[x] = x;
-            for (int y = y0; y < y1; ++y) {
-                std::fill(ys.begin(), ys.end(), y);
-                btf.blend(xs.data(), ys.data(), w, blend, sums.data());
-                float* r = img.row(0, y);
-                float* g = img.row(1, y);
-                float* b = img.row(2, y);
-                for (int x = 0; x < w; ++x) {
-                    r[x] = sums[x].x * scale;
-                    g[x] = sums[x].y * scale;
-                    b[x] = sums[x].z * scale;
-                }
-            }
-        },
-        cancel);
-    return img;
+    return blendedBtfImage(btf, DirectionBlend{pw.count, pw.light, pw.view, pw.weight}, scale,
+                           cancel);
 }
 
 ContactSheetLayout contactSheetLayout(BtfContactSheet mode, const BtfRenderDirections& base) {
