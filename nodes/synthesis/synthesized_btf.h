@@ -7,6 +7,7 @@
 
 #include "graph/btf.h"
 #include "graph/coord_map.h"
+#include "graph/image.h"  // wrapIndex
 
 namespace mg {
 
@@ -33,10 +34,6 @@ public:
     const Btf& source() const { return *source_; }
 
 private:
-    static int wrapIndex(int i, int n) {
-        const int r = i % n;
-        return r < 0 ? r + n : r;
-    }
     CoordMapPtr coords_;
     BtfPtr source_;
     int width_, height_;
