@@ -322,28 +322,29 @@ constexpr int kCompactDx[kCompactSamples] = {0, -1, 1, -1, 1};
 constexpr int kCompactDy[kCompactSamples] = {0, -1, -1, 1, 1};
 
 // Runtime projection (the folded basis L.Bq, [o][i][r], and constant L.cq) of `count` samples
-// of DP floats each → RP floats: the compact neighbourhood, or a window query.
-template <int DP, int RP>
+// of DP floats each → RP floats: the compact neighbourhood, or a window query. B texels at a
+// time (samples[t · count + o], outputs out + t · RP) share each load of a basis column; each
+// texel's sums are formed in the same order for any B.
+template <int DP, int RP, int B = 1>
 [[gnu::always_inline]] inline void projectRuntime(const LevelView& L, const float* const* samples,
                                                   int count, float* out) {
-    Floats8 acc[RP / 8];
-    for (int r = 0; r < RP / 8; ++r) {
-        loadLanes(acc[r], L.cq + 8 * r);
-        acc[r] = -acc[r];
-    }
+    Floats8 acc[B][RP / 8];
+    for (int t = 0; t < B; ++t)
+        for (int r = 0; r < RP / 8; ++r) {
+            loadLanes(acc[t][r], L.cq + 8 * r);
+            acc[t][r] = -acc[t][r];
+        }
     for (int o = 0; o < count; ++o) {
         const float* b = L.Bq + size_t(o) * DP * RP;
-        const float* e = samples[o];
-        for (int i = 0; i < DP; ++i) {
-            const float ei = e[i];
+        for (int i = 0; i < DP; ++i)
             for (int r = 0; r < RP / 8; ++r) {
                 Floats8 column;
                 loadLanes(column, b + i * RP + 8 * r);
-                acc[r] += column * ei;
+                for (int t = 0; t < B; ++t) acc[t][r] += column * samples[t * count + o][i];
             }
-        }
     }
-    for (int r = 0; r < RP / 8; ++r) storeLanes(out + 8 * r, acc[r]);
+    for (int t = 0; t < B; ++t)
+        for (int r = 0; r < RP / 8; ++r) storeLanes(out + t * RP + 8 * r, acc[t][r]);
 }
 
 // Adds `base` (a source texel index) to the distinct candidate bases and prefetches its
@@ -577,9 +578,8 @@ template <int DP, int WIN, int RP, int KC>
     return L.src.coord(coord[bestIndex]);
 }
 
-// The compact runtime vectors of target rows y0..y1 (the target's own neighbourhoods). Four
-// texels at a time share each load of a basis column; each texel's sums are formed in the
-// order of projectRuntime's, so the results are the same.
+// The compact runtime vectors of target rows y0..y1 (the target's own neighbourhoods), four
+// texels at a time.
 template <int DP, int RP>
 __attribute__((target_clones("avx2", "default"))) void projectTargetRows(
     const LevelView& L, float* out, int y0, int y1) {
@@ -589,35 +589,22 @@ __attribute__((target_clones("avx2", "default"))) void projectTargetRows(
         const float* rows[kCompactSamples];
         for (int o = 0; o < kCompactSamples; ++o)
             rows[o] = L.T + size_t(wrapNear(y + kCompactDy[o], L.Hl)) * W * DP;
-        auto sampleOf = [&](int x, int o) { return rows[o] + wrapNear(x + kCompactDx[o], W) * DP; };
+        const float* samples[B * kCompactSamples];
+        auto gather = [&](int x, int n) {
+            for (int t = 0; t < n; ++t)
+                for (int o = 0; o < kCompactSamples; ++o)
+                    samples[t * kCompactSamples + o] =
+                        rows[o] + wrapNear(x + t + kCompactDx[o], W) * DP;
+        };
+        float* const row = out + size_t(y) * W * RP;
         int x = 0;
         for (; x + B <= W; x += B) {
-            const float* samples[B][kCompactSamples];
-            Floats8 acc[B][RP / 8];
-            for (int t = 0; t < B; ++t) {
-                for (int o = 0; o < kCompactSamples; ++o) samples[t][o] = sampleOf(x + t, o);
-                for (int r = 0; r < RP / 8; ++r) {
-                    loadLanes(acc[t][r], L.cq + 8 * r);
-                    acc[t][r] = -acc[t][r];
-                }
-            }
-            for (int o = 0; o < kCompactSamples; ++o) {
-                const float* b = L.Bq + size_t(o) * DP * RP;
-                for (int i = 0; i < DP; ++i)
-                    for (int r = 0; r < RP / 8; ++r) {
-                        Floats8 column;
-                        loadLanes(column, b + i * RP + 8 * r);
-                        for (int t = 0; t < B; ++t) acc[t][r] += column * samples[t][o][i];
-                    }
-            }
-            for (int t = 0; t < B; ++t)
-                for (int r = 0; r < RP / 8; ++r)
-                    storeLanes(out + (size_t(y) * W + x + t) * RP + 8 * r, acc[t][r]);
+            gather(x, B);
+            projectRuntime<DP, RP, B>(L, samples, kCompactSamples, row + size_t(x) * RP);
         }
         for (; x < W; ++x) {
-            const float* samples[kCompactSamples];
-            for (int o = 0; o < kCompactSamples; ++o) samples[o] = sampleOf(x, o);
-            projectRuntime<DP, RP>(L, samples, kCompactSamples, out + (size_t(y) * W + x) * RP);
+            gather(x, 1);
+            projectRuntime<DP, RP>(L, samples, kCompactSamples, row + size_t(x) * RP);
         }
     }
 }
