@@ -21,18 +21,17 @@ BtfData::BtfData(int width, int height, AngularSampling lights, AngularSampling 
 }
 
 glm::vec3 BtfData::value(int x, int y, int light, int view) const {
-    const half* p = abrdf(x, y) + (size_t(view) * lights_.directions.size() + light) * 3;
+    const half* p = abrdf(x, y) + pairOffset(light, view);
     return {float(p[0]), float(p[1]), float(p[2])};
 }
 
 void BtfData::blend(const int* x, const int* y, int n, const DirectionBlend& b,
                     glm::vec3* out) const {
-    const size_t lights = lights_.directions.size();
     for (int i = 0; i < n; ++i) {
         const half* a = abrdf(x[i], y[i]);
         glm::vec3 sum(0.0f);
         for (int k = 0; k < b.count; ++k) {
-            const half* p = a + (size_t(b.view[k]) * lights + b.light[k]) * 3;
+            const half* p = a + pairOffset(b.light[k], b.view[k]);
             sum += b.weight[k] * glm::vec3(float(p[0]), float(p[1]), float(p[2]));
         }
         out[i] = sum;
@@ -40,7 +39,7 @@ void BtfData::blend(const int* x, const int* y, int n, const DirectionBlend& b,
 }
 
 void BtfData::set(int x, int y, int light, int view, const glm::vec3& rgb) {
-    half* p = abrdf(x, y) + (size_t(view) * lights_.directions.size() + light) * 3;
+    half* p = abrdf(x, y) + pairOffset(light, view);
     p[0] = half(rgb.x);
     p[1] = half(rgb.y);
     p[2] = half(rgb.z);

@@ -42,6 +42,10 @@ public:
     std::vector<half>& values() { return values_; }
 
 private:
+    // Offset of (light, view)'s RGB within a texel's ABRDF.
+    size_t pairOffset(int light, int view) const {
+        return (size_t(view) * lights_.directions.size() + light) * 3;
+    }
     size_t texelOffset(int x, int y) const {
         return (size_t(y) * width_ + x) * abrdfValueCount(lights_.directions.size(),
                                                           views_.directions.size());

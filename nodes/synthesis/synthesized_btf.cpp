@@ -36,11 +36,7 @@ void SynthesizedBtf::blend(const int* x, const int* y, int n, const DirectionBle
     for (int i0 = 0; i0 < n; i0 += kChunk) {
         const int m = std::min(kChunk, n - i0);
         for (int j = 0; j < m; ++j) {
-            const int xi = x[i0 + j], yi = y[i0 + j];
-            const bool inside = xi >= 0 && xi < width_ && yi >= 0 && yi < height_;
-            const size_t t = inside ? size_t(yi) * width_ + xi
-                                    : size_t(wrapIndex(yi, height_)) * width_ +
-                                          size_t(wrapIndex(xi, width_));
+            const size_t t = texelIndex(x[i0 + j], y[i0 + j]);
             sx[j] = sourceX_[t];
             sy[j] = sourceY_[t];
         }

@@ -21,7 +21,7 @@ public:
     const AngularSampling& lights() const override { return source_->lights(); }
     const AngularSampling& views() const override { return source_->views(); }
     glm::vec3 value(int x, int y, int light, int view) const override {
-        const size_t i = size_t(wrapIndex(y, height_)) * width_ + size_t(wrapIndex(x, width_));
+        const size_t i = texelIndex(x, y);
         return source_->value(sourceX_[i], sourceY_[i], light, view);
     }
     // The source's blend at the mapped texels, one call into the source per chunk of texels.
@@ -34,6 +34,11 @@ public:
     const Btf& source() const { return *source_; }
 
 private:
+    // Index of target texel (x, y), wrapped on the torus (a division only outside it).
+    size_t texelIndex(int x, int y) const {
+        if (x >= 0 && x < width_ && y >= 0 && y < height_) return size_t(y) * width_ + x;
+        return size_t(wrapIndex(y, height_)) * width_ + size_t(wrapIndex(x, width_));
+    }
     CoordMapPtr coords_;
     BtfPtr source_;
     int width_, height_;
