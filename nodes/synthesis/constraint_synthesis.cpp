@@ -523,9 +523,16 @@ template <int DP, int WIN, int RP, int KC>
     }
     float bound[maxCandidates];
     int first = 0;
+    // The least weighted bound so far, in a register: comparing against bound[first] ·
+    // factor[first] re-read through `first` made every candidate wait for the previous one.
+    float firstKey = INFINITY;
     for (int c = 0; c < count; ++c) {
         bound[c] = hsum(squaredDistance8<RP>(qr, L.R + size_t(coord[c]) * RP));
-        if (bound[c] * factor[c] < bound[first] * factor[first]) first = c;
+        const float key = bound[c] * factor[c];
+        if (key < firstKey) {
+            firstKey = key;
+            first = c;
+        }
     }
     // Rounding: the bound and the distance are sums of terms as large as the vectors, so a
     // bound is trusted only to a small fraction of their norms.
