@@ -349,15 +349,17 @@ template <int DP, int RP, int B = 1>
 
 // Adds `base` (a source texel index) to the distinct candidate bases and prefetches its
 // coherent set and runtime vector (the kernels wait on scattered reads; addresses known early
-// are fetched early). `bases` holds MAXB entries, those past `count` −1 (no texel index), so
-// the test for a duplicate is a fixed, branch-free scan.
+// are fetched early). `bases` holds MAXB entries, those past `count` −1 (no texel index) or
+// a copy of an earlier one, so the test for a duplicate is a fixed scan; a duplicate is
+// written past `count` too and not counted, so there is no branch to mispredict (its
+// prefetches fetch lines that are on their way already).
 template <int RP, int MAXB, typename V>
 [[gnu::always_inline]] inline void addBase(const LevelView& L, int k, const V* vectors,
                                            int32_t base, int32_t* bases, int& count) {
     bool seen = false;
     for (int i = 0; i < MAXB; ++i) seen |= bases[i] == base;
-    if (seen) return;
-    bases[count++] = base;
+    bases[count] = base;  // count < MAXB: at most MAXB calls
+    count += !seen;
     __builtin_prefetch(L.K + size_t(base) * k);
     __builtin_prefetch(vectors + size_t(base) * RP);
 }
