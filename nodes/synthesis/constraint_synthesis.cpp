@@ -352,12 +352,15 @@ template <int DP, int RP, int B = 1>
 // are fetched early). `bases` holds MAXB entries, those past `count` −1 (no texel index) or
 // a copy of an earlier one, so the test for a duplicate is a fixed scan; a duplicate is
 // written past `count` too and not counted, so there is no branch to mispredict (its
-// prefetches fetch lines that are on their way already).
+// prefetches fetch lines that are on their way already). The reference kernels keep
+// duplicates: a base evaluated again comes later in the scan and ties keep the earlier
+// candidate, so the winner is the same, and comparing with them checks the dedupe.
 template <int RP, int MAXB, typename V>
 [[gnu::always_inline]] inline void addBase(const LevelView& L, int k, const V* vectors,
                                            int32_t base, int32_t* bases, int& count) {
     bool seen = false;
     for (int i = 0; i < MAXB; ++i) seen |= bases[i] == base;
+    seen &= !L.exhaustive;
     bases[count] = base;  // count < MAXB: at most MAXB calls
     count += !seen;
     __builtin_prefetch(L.K + size_t(base) * k);

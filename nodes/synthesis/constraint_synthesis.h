@@ -116,7 +116,8 @@ struct SynthesisParams {
     // The reference kernels: window modes evaluate every candidate in full instead of ruling
     // candidates out by their lower bound first, and every mode runs its generic baseline
     // kernel (k read at run time, no AVX2) instead of the one compiled for its default k and
-    // the processor. Same result, slower: what the tests compare against.
+    // the processor, and no mode skips a base that two neighbours suggest. Same result,
+    // slower: what the tests compare against.
     bool exhaustive = false;
 };
 

@@ -295,8 +295,9 @@ private slots:
     }
 
     void fixedKKernelsMatchTheGenericOnes() {
-        // The default k of each mode runs kernels with k fixed at compile time; the reference
-        // (`exhaustive`) runs the generic ones. Same coordinates, bit for bit.
+        // The default k of each mode runs kernels with k fixed at compile time, which skip
+        // duplicate bases; the reference (`exhaustive`) runs the generic ones and evaluates
+        // duplicates again. Same coordinates, bit for bit.
         for (auto mode : {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5}) {
             const Fixture f = makeFixture(mode);
             SynthesisParams p = options(mode).synthesis;
