@@ -297,9 +297,9 @@ struct LevelView {
     SourceTorus src;
     int h = 1, k = 1;
     const float* E = nullptr;       // source stack level, N × DP
-    const float* R = nullptr;       // source runtime vectors, N × RP
-    const uint16_t* Rh = nullptr;   // compact: the same as scaled halves, N × RP
+    const uint16_t* Rh = nullptr;   // source runtime vectors as scaled halves, N × RP
     float halfScale = 1;            // their scale
+    float halfBoundSlack = 0;       // window: how far their rounding can move a bound's root
     const int32_t* K = nullptr;     // k-coherence sets, as source texel indices
     const int32_t* G = nullptr;     // guidance table, as source texel indices
     int M = 0;                      // guidance entries per bin
@@ -455,7 +455,7 @@ template <int DP, int RP, int KC, Isa I>
 // with the least bound is evaluated first and most others are ruled out by their bound alone.
 // The winner is the one the plain scan in candidate order picks (least distance, first on
 // ties), so results are bit-identical to evaluating every candidate.
-template <int DP, int WIN, int RP, int KC>
+template <int DP, int WIN, int RP, int KC, Isa I>
 [[gnu::always_inline]] inline uint32_t correctWindow(const LevelView& L, const uint32_t* S,
                                                      int x, int y) {
     constexpr int n = WIN * WIN, reach = WIN / 2;
@@ -473,12 +473,12 @@ template <int DP, int WIN, int RP, int KC>
         const int sx = wrapNear(x + L.windowOffsets[o].dx, W);  // levels are ≥ 2 texels
         const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
         nb[o] = S[size_t(sy) * W + sx];
-        addBase<RP, sources>(L, k, L.R,
+        addBase<RP, sources>(L, k, L.Rh,
                              L.src.index(L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
                                                      -L.h * L.windowOffsets[o].dy)),
                              bases, baseCount);
     }
-    const int32_t* guide = guidanceCandidates<RP>(L, L.R, x, y);
+    const int32_t* guide = guidanceCandidates<RP>(L, L.Rh, x, y);
 
     float q[n][DP];
     const float g = L.guidance, ng = 1.0f - g;
@@ -509,7 +509,7 @@ template <int DP, int WIN, int RP, int KC>
         factor[count++] = 1.0f;
         const int32_t* set = L.K + size_t(bases[b]) * k;
         for (int j = 1; j < k; ++j) {
-            __builtin_prefetch(L.R + size_t(set[j]) * RP);
+            __builtin_prefetch(L.Rh + size_t(set[j]) * RP);
             coord[count] = set[j];
             factor[count++] = L.penalty;
         }
@@ -519,20 +519,31 @@ template <int DP, int WIN, int RP, int KC>
         factor[count++] = L.penalty;
     }
 
-    // Lower bounds |P q − R_c|² (unweighted) and the first candidate to evaluate.
-    float qr[RP];
+    // Lower bounds |P q − R_c|² (unweighted) and the first candidate to evaluate. R_c is read
+    // from the half copy (half the bytes of the table that every candidate touches), scaled
+    // back by a power of two; its rounding is allowed for below (halfBoundSlack).
+    Floats8 qr[RP / 8];
     {
         const float* rows[n];
         for (int o = 0; o < n; ++o) rows[o] = q[o];
-        projectRuntime<DP, RP>(L, rows, n, qr);
+        float projected[RP];
+        projectRuntime<DP, RP>(L, rows, n, projected);
+        for (int r = 0; r < RP / 8; ++r) loadLanes(qr[r], projected + 8 * r);
     }
+    const float unscale = 1.0f / L.halfScale;  // a power of two: exact
     float bound[maxCandidates];
     int first = 0;
     // The least weighted bound so far, in a register: comparing against bound[first] ·
     // factor[first] re-read through `first` made every candidate wait for the previous one.
     float firstKey = INFINITY;
     for (int c = 0; c < count; ++c) {
-        bound[c] = hsum(squaredDistance8<RP>(qr, L.R + size_t(coord[c]) * RP));
+        v4 acc{};
+        for (int r = 0; r < RP / 8; ++r) {
+            Floats8 candidate;
+            loadHalves<I>(candidate, L.Rh + size_t(coord[c]) * RP + 8 * r);
+            acc = addSquares(acc, qr[r] - candidate * unscale, r == 0);
+        }
+        bound[c] = hsum(acc);
         const float key = bound[c] * factor[c];
         if (key < firstKey) {
             firstKey = key;
@@ -540,8 +551,9 @@ template <int DP, int WIN, int RP, int KC>
         }
     }
     // Rounding: the bound and the distance are sums of terms as large as the vectors, so a
-    // bound is trusted only to a small fraction of their norms.
-    const float slack = 1e-4f * (std::sqrt(hsum(norm2)) + L.windowNorm);
+    // bound is trusted only to a small fraction of their norms; the half copy of R_c moves
+    // the bound's root by at most halfBoundSlack more.
+    const float slack = 1e-4f * (std::sqrt(hsum(norm2)) + L.windowNorm) + L.halfBoundSlack;
 
     const int margin = reach * L.h;
     float best = INFINITY;
@@ -658,11 +670,11 @@ CorrectRowFn kernelFor(SynthesisNeighbourhood mode, int k) {
             return k == 4 ? rowFunction<I, correctCompact<DP, RP, 4, I>>()
                           : rowFunction<I, correctCompact<DP, RP, 0, I>>();
         case SynthesisNeighbourhood::Window3:
-            return k == 8 ? rowFunction<I, correctWindow<DP, 3, RP, 8>>()
-                          : rowFunction<I, correctWindow<DP, 3, RP, 0>>();
+            return k == 8 ? rowFunction<I, correctWindow<DP, 3, RP, 8, I>>()
+                          : rowFunction<I, correctWindow<DP, 3, RP, 0, I>>();
         case SynthesisNeighbourhood::Window5:
-            return k == 8 ? rowFunction<I, correctWindow<DP, 5, RP, 8>>()
-                          : rowFunction<I, correctWindow<DP, 5, RP, 0>>();
+            return k == 8 ? rowFunction<I, correctWindow<DP, 5, RP, 8, I>>()
+                          : rowFunction<I, correctWindow<DP, 5, RP, 0, I>>();
     }
     return nullptr;
 }
@@ -746,13 +758,21 @@ int stackLevelCount(int W, int H, int maxLevels) {
     return maxLevels > 0 ? std::min(levels, maxLevels) : levels;
 }
 
-// The compact kernel's half-float copy of a level's runtime vectors (SynthesisLevel).
-void packRuntimeHalves(SynthesisLevel& level, SynthesisNeighbourhood mode) {
+// The kernels' half-float copy of a level's runtime vectors (SynthesisLevel).
+void packRuntimeHalves(SynthesisLevel& level, int RP) {
     level.runtimeHalf.clear();
     level.runtimeHalfScale = 1;
-    if (mode != SynthesisNeighbourhood::Compact) return;
-    float largest = 0;
-    for (float v : level.runtime) largest = std::max(largest, std::abs(v));
+    float largest = 0, largestNorm2 = 0;
+    for (size_t i = 0; i < level.runtime.size(); i += RP) {
+        float norm2 = 0;
+        for (int r = 0; r < RP; ++r) {
+            const float v = level.runtime[i + r];
+            largest = std::max(largest, std::abs(v));
+            norm2 += v * v;
+        }
+        largestNorm2 = std::max(largestNorm2, norm2);
+    }
+    level.maxRuntimeNorm = std::sqrt(largestNorm2);
     if (largest > 0) {
         int exponent = 0;
         std::frexp(largest, &exponent);  // largest < 2^exponent
@@ -783,7 +803,7 @@ void rebuildDerivedLevelData(SynthesisPrecompute& pre, const Image& sourceAppear
             maxNorm2 = std::max(maxNorm2, t);
         }
         level.maxTexelNorm = std::sqrt(maxNorm2);
-        if (!level.runtime.empty()) packRuntimeHalves(level, pre.params.neighbourhood);
+        if (!level.runtime.empty()) packRuntimeHalves(level, pre.runtimePaddedDims);
         if (cancel) cancel->checkCancelled();
     }
 }
@@ -823,7 +843,7 @@ SynthesisPrecompute precomputeSynthesis(const Image& sourceAppearance,
         const Image projected = projectNeighbourhoods(level.runtimePca, planar, level.spacing,
                                                       cancel);
         level.runtime = interleave(projected, RP);
-        packRuntimeHalves(level, params.neighbourhood);
+        packRuntimeHalves(level, RP);
         const int exclusion = std::clamp(level.spacing, 1, std::max(1, std::min(W, H) / 8));
         const int stride = std::max(1, level.spacing / 2);
         const float* metricVectors = level.runtime.data();
@@ -921,7 +941,6 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.h = h;
         view.k = pre.params.k;
         view.E = level.appearance.data();
-        view.R = level.runtime.data();
         view.Rh = level.runtimeHalf.data();
         view.halfScale = level.runtimeHalfScale;
         view.K = level.kCoherence.data();
@@ -982,6 +1001,10 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             view.windowOffsets = offsets.data();
             view.sourceOffsetFloats = sourceOffsetFloats.data();
             view.windowNorm = std::sqrt(float(offsets.size())) * level.maxTexelNorm;
+            // A half rounds each component by at most 2^-11 of it (2^-25 in the scaled units
+            // where it is subnormal), so the vector by 2^-11 |R| + 4 · 2^-25 / scale: twice that.
+            view.halfBoundSlack =
+                std::ldexp(level.maxRuntimeNorm, -10) + std::ldexp(1.0f, -22) / level.runtimeHalfScale;
         }
 
         const CorrectRowFn correctRowOf =

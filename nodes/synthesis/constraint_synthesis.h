@@ -65,11 +65,13 @@ struct SynthesisLevel {
     std::vector<float> appearance;    // E_l: N × paddedDims
     NeighbourhoodPca runtimePca;      // of E_l's neighbourhoods (offsets at spacing 1 × h)
     std::vector<float> runtime;       // projected neighbourhoods: N × runtimePaddedDims
-    // Compact mode: `runtime` × runtimeHalfScale (a power of two that brings the largest
-    // component near 2^14) as IEEE half floats, what the kernel's candidate distances read:
-    // half the bytes at the scattered reads the kernel waits for. Derived, not cached.
+    // `runtime` × runtimeHalfScale (a power of two that brings the largest component near
+    // 2^14) as IEEE half floats, what the compact kernel's candidate distances and the window
+    // kernels' lower bounds read: half the bytes at the scattered reads the kernels wait for.
+    // Derived, not cached.
     std::vector<uint16_t> runtimeHalf;
     float runtimeHalfScale = 1;
+    float maxRuntimeNorm = 0;  // largest |R_l(u)|: bounds the half copy's rounding
     std::vector<int32_t> kCoherence;  // N × k source texel indices v·W + u, the texel's own first
     // Guidance bins over the first guidanceDims appearance components of E_l.
     int guidanceDims = 0;

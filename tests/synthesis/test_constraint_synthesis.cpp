@@ -265,33 +265,43 @@ private slots:
                 }
     }
 
-    void compactRuntimeHalvesMatchTheFloats() {
-        // The compact kernel's half-float copy of each level's runtime vectors: the float
-        // vectors times a power of two that puts the largest component in [2^13, 2^14),
-        // rounded to the nearest half; window modes keep none.
-        const Fixture f = makeFixture(SynthesisNeighbourhood::Compact);
-        for (const SynthesisLevel& level : f.source.precompute.levels) {
-            QCOMPARE(level.runtimeHalf.size(), level.runtime.size());
-            int exponent = 0;
-            QCOMPARE(std::frexp(level.runtimeHalfScale, &exponent), 0.5f);
-            float largest = 0;
-            for (float v : level.runtime) largest = std::max(largest, std::abs(v));
-            QVERIFY(largest * level.runtimeHalfScale >= 8192 &&
-                    largest * level.runtimeHalfScale < 16384);
-            for (size_t i = 0; i < level.runtime.size(); ++i) {
-                Imath::half h;
-                h.setBits(level.runtimeHalf[i]);
-                const float scaled = level.runtime[i] * level.runtimeHalfScale;
-                // Half spacing below |scaled|: 2^(floor(log2 |scaled|) − 10), at least 2^−24.
-                const float ulp = std::max(std::ldexp(1.0f, std::ilogb(scaled) - 10),
-                                           std::ldexp(1.0f, -24));
-                QVERIFY2(std::abs(float(h) - scaled) <= 0.5f * ulp,
-                         qPrintable(QString("%1 → %2").arg(scaled).arg(float(h))));
+    void runtimeHalvesMatchTheFloats() {
+        // The kernels' half-float copy of each level's runtime vectors (the compact kernel's
+        // candidates, the window kernels' bounds): the float vectors times a power of two that
+        // puts the largest component in [2^13, 2^14), rounded to the nearest half; and the
+        // largest vector norm, which sizes the window kernels' allowance for that rounding.
+        for (const SynthesisNeighbourhood mode :
+             {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5}) {
+            const Fixture f = makeFixture(mode, mode == SynthesisNeighbourhood::Compact ? 64 : 32);
+            const int RP = f.source.precompute.runtimePaddedDims;
+            for (const SynthesisLevel& level : f.source.precompute.levels) {
+                QCOMPARE(level.runtimeHalf.size(), level.runtime.size());
+                int exponent = 0;
+                QCOMPARE(std::frexp(level.runtimeHalfScale, &exponent), 0.5f);
+                float largest = 0, largestNorm2 = 0;
+                for (size_t i = 0; i < level.runtime.size(); i += RP) {
+                    float norm2 = 0;
+                    for (int r = 0; r < RP; ++r) {
+                        largest = std::max(largest, std::abs(level.runtime[i + r]));
+                        norm2 += level.runtime[i + r] * level.runtime[i + r];
+                    }
+                    largestNorm2 = std::max(largestNorm2, norm2);
+                }
+                QVERIFY(largest * level.runtimeHalfScale >= 8192 &&
+                        largest * level.runtimeHalfScale < 16384);
+                QCOMPARE(level.maxRuntimeNorm, std::sqrt(largestNorm2));
+                for (size_t i = 0; i < level.runtime.size(); ++i) {
+                    Imath::half h;
+                    h.setBits(level.runtimeHalf[i]);
+                    const float scaled = level.runtime[i] * level.runtimeHalfScale;
+                    // Half spacing below |scaled|: 2^(floor(log2 |scaled|) − 10), at least 2^−24.
+                    const float ulp = std::max(std::ldexp(1.0f, std::ilogb(scaled) - 10),
+                                               std::ldexp(1.0f, -24));
+                    QVERIFY2(std::abs(float(h) - scaled) <= 0.5f * ulp,
+                             qPrintable(QString("%1 → %2").arg(scaled).arg(float(h))));
+                }
             }
         }
-        const Fixture w = makeFixture(SynthesisNeighbourhood::Window5, 32);
-        for (const SynthesisLevel& level : w.source.precompute.levels)
-            QVERIFY(level.runtimeHalf.empty());
     }
 
     void fixedKKernelsMatchTheGenericOnes() {
