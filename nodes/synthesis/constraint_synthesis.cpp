@@ -718,6 +718,13 @@ std::vector<Offset> synthesisNeighbourhoodOffsets(SynthesisNeighbourhood mode) {
     return ringSortedOffsets(windowOf(mode));
 }
 
+float SynthesisLevel::runtimeHalfError() const {
+    // A half rounds each component by at most 2^-11 of it (2^-25 in the scaled units where it
+    // is subnormal), so a vector of ≤ 16 components by 2^-11 |R| + 4 · 2^-25 / scale; twice
+    // that, for the float arithmetic around it.
+    return std::ldexp(maxRuntimeNorm, -10) + std::ldexp(1.0f, -22) / runtimeHalfScale;
+}
+
 size_t SynthesisPrecompute::memoryBytes() const {
     size_t bytes = sizeof(*this);
     for (const auto& l : levels)
@@ -1001,10 +1008,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             view.windowOffsets = offsets.data();
             view.sourceOffsetFloats = sourceOffsetFloats.data();
             view.windowNorm = std::sqrt(float(offsets.size())) * level.maxTexelNorm;
-            // A half rounds each component by at most 2^-11 of it (2^-25 in the scaled units
-            // where it is subnormal), so the vector by 2^-11 |R| + 4 · 2^-25 / scale: twice that.
-            view.halfBoundSlack =
-                std::ldexp(level.maxRuntimeNorm, -10) + std::ldexp(1.0f, -22) / level.runtimeHalfScale;
+            view.halfBoundSlack = level.runtimeHalfError();
         }
 
         const CorrectRowFn correctRowOf =

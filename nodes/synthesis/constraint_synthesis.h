@@ -72,6 +72,9 @@ struct SynthesisLevel {
     std::vector<uint16_t> runtimeHalf;
     float runtimeHalfScale = 1;
     float maxRuntimeNorm = 0;  // largest |R_l(u)|: bounds the half copy's rounding
+    // A bound on |R_l(u) − runtimeHalf(u) / runtimeHalfScale| for every texel u: the window
+    // kernels widen their lower bounds' slack by it.
+    float runtimeHalfError() const;
     std::vector<int32_t> kCoherence;  // N × k source texel indices v·W + u, the texel's own first
     // Guidance bins over the first guidanceDims appearance components of E_l.
     int guidanceDims = 0;

@@ -290,6 +290,22 @@ private slots:
                 QVERIFY(largest * level.runtimeHalfScale >= 8192 &&
                         largest * level.runtimeHalfScale < 16384);
                 QCOMPARE(level.maxRuntimeNorm, std::sqrt(largestNorm2));
+                // The allowance the window kernels add to their bounds covers every vector's
+                // rounding, and is not loose by more than the factor it promises (2 · 2^-11).
+                float worst = 0;
+                for (size_t i = 0; i < level.runtime.size(); i += RP) {
+                    float error2 = 0;
+                    for (int r = 0; r < RP; ++r) {
+                        Imath::half h;
+                        h.setBits(level.runtimeHalf[i + r]);
+                        const float e = float(h) / level.runtimeHalfScale - level.runtime[i + r];
+                        error2 += e * e;
+                    }
+                    worst = std::max(worst, std::sqrt(error2));
+                }
+                QVERIFY2(worst <= level.runtimeHalfError(),
+                         qPrintable(QString("%1 > %2").arg(worst).arg(level.runtimeHalfError())));
+                QVERIFY(level.runtimeHalfError() <= std::ldexp(level.maxRuntimeNorm, -9));
                 for (size_t i = 0; i < level.runtime.size(); ++i) {
                     Imath::half h;
                     h.setBits(level.runtimeHalf[i]);
