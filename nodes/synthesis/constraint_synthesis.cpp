@@ -282,6 +282,21 @@ template <Isa I>
     loadHalfLanes(f, p);
 }
 
+// Squared distance of `query` (RP floats in the units of the scaled half table) to the
+// candidate's half-float runtime vector: the compact kernel's distances and the window
+// kernels' lower bounds.
+template <int RP, Isa I>
+[[gnu::always_inline]] inline v4 squaredDistanceToHalves(const Floats8* query,
+                                                         const uint16_t* candidate) {
+    v4 acc{};
+    for (int r = 0; r < RP / 8; ++r) {
+        Floats8 c;
+        loadHalves<I>(c, candidate + 8 * r);
+        acc = addSquares(acc, query[r] - c, r == 0);
+    }
+    return acc;
+}
+
 bool cpuHasAvx2F16c() {
 #ifdef MG_SYNTHESIS_AVX2
     static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
@@ -428,13 +443,7 @@ template <int DP, int RP, int KC, Isa I>
     float best = INFINITY;
     int32_t bestIndex = -1;
     auto evaluate = [&](int32_t c, float factor) {
-        v4 acc{};
-        for (int r = 0; r < RP / 8; ++r) {
-            Floats8 candidate;
-            loadHalves<I>(candidate, L.Rh + size_t(c) * RP + 8 * r);
-            acc = addSquares(acc, query[r] - candidate, r == 0);
-        }
-        const float d = hsum(acc) * factor;
+        const float d = hsum(squaredDistanceToHalves<RP, I>(query, L.Rh + size_t(c) * RP)) * factor;
         if (d < best) {
             best = d;
             bestIndex = c;
@@ -520,30 +529,27 @@ template <int DP, int WIN, int RP, int KC, Isa I>
     }
 
     // Lower bounds |P q − R_c|² (unweighted) and the first candidate to evaluate. R_c is read
-    // from the half copy (half the bytes of the table that every candidate touches), scaled
-    // back by a power of two; its rounding is allowed for below (halfBoundSlack).
+    // from the half copy (half the bytes of the table that every candidate touches), so the
+    // bounds are in its units: × halfScale², a power of two (exact); its rounding is allowed
+    // for below (halfBoundSlack).
     Floats8 qr[RP / 8];
     {
         const float* rows[n];
         for (int o = 0; o < n; ++o) rows[o] = q[o];
         float projected[RP];
         projectRuntime<DP, RP>(L, rows, n, projected);
-        for (int r = 0; r < RP / 8; ++r) loadLanes(qr[r], projected + 8 * r);
+        for (int r = 0; r < RP / 8; ++r) {
+            loadLanes(qr[r], projected + 8 * r);
+            qr[r] *= L.halfScale;
+        }
     }
-    const float unscale = 1.0f / L.halfScale;  // a power of two: exact
     float bound[maxCandidates];
     int first = 0;
     // The least weighted bound so far, in a register: comparing against bound[first] ·
     // factor[first] re-read through `first` made every candidate wait for the previous one.
     float firstKey = INFINITY;
     for (int c = 0; c < count; ++c) {
-        v4 acc{};
-        for (int r = 0; r < RP / 8; ++r) {
-            Floats8 candidate;
-            loadHalves<I>(candidate, L.Rh + size_t(coord[c]) * RP + 8 * r);
-            acc = addSquares(acc, qr[r] - candidate * unscale, r == 0);
-        }
-        bound[c] = hsum(acc);
+        bound[c] = hsum(squaredDistanceToHalves<RP, I>(qr, L.Rh + size_t(coord[c]) * RP));
         const float key = bound[c] * factor[c];
         if (key < firstKey) {
             firstKey = key;
@@ -595,7 +601,7 @@ template <int DP, int WIN, int RP, int KC, Isa I>
     evaluate(first);
     for (int c = 0; c < count; ++c) {
         if (c == first) continue;
-        const float reachable = std::sqrt(best / factor[c]) + slack;
+        const float reachable = (std::sqrt(best / factor[c]) + slack) * L.halfScale;
         if (bound[c] > reachable * reachable) continue;
         evaluate(c);
     }
