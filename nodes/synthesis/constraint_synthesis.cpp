@@ -1029,10 +1029,14 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                 if (sx >= Wl || sy >= Hl) continue;
                 const int rows = (Hl - sy + lattice - 1) / lattice;
                 const int texelsPerRow = (Wl - sx + lattice - 1) / lattice;
-                // ~512 texels per task, and sub-passes of 128 texels or more in at least
-                // four tasks, so coarse levels too are shared between the threads.
-                int grain = std::max(1, 512 / std::max(1, texelsPerRow));
-                if (rows * texelsPerRow >= 128) grain = std::max(1, std::min(grain, rows / 4));
+                // Tasks of ~50 µs or more (≈ 512 compact corrections or 32 window ones; a
+                // window correction takes 1 µs at the finest level, up to 10 at the coarsest),
+                // and sub-passes of four such tasks or more split at least four ways, so that
+                // coarse levels too are shared between the threads.
+                const int texelsPerTask = compact ? 512 : 32;
+                int grain = std::max(1, texelsPerTask / std::max(1, texelsPerRow));
+                if (rows * texelsPerRow >= texelsPerTask / 4)
+                    grain = std::max(1, std::min(grain, rows / 4));
                 uint32_t* out = inPlace ? current.data() : staged.data();
                 parallelFor(0, rows, grain, [&](int64_t r0, int64_t r1) {
                     for (int64_t r = r0; r < r1; ++r)
