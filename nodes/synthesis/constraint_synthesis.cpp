@@ -36,9 +36,8 @@ inline float hsum(v4 v) {
 }
 
 // Eight lanes (graph/lanes8.h): one AVX instruction where the caller is compiled for AVX2
-// (the kernels' row functions, projectTargetRows' clones), two SSE ones otherwise. Lane-wise
-// the same arithmetic as two v4 halves, so results do not depend on the instruction set (no
-// FMA anywhere).
+// (the kernels' row functions), two SSE ones otherwise. Lane-wise the same arithmetic as two
+// v4 halves, so results do not depend on the instruction set (no FMA anywhere).
 inline v4 lowHalf(const Floats8& v) { return v4{v[0], v[1], v[2], v[3]}; }
 inline v4 highHalf(const Floats8& v) { return v4{v[4], v[5], v[6], v[7]}; }
 
@@ -320,7 +319,6 @@ struct LevelView {
     int M = 0;                      // guidance entries per bin
     int Wl = 0, Hl = 0;             // target level size
     const float* T = nullptr;       // target level, Nl × DP
-    const float* Tq = nullptr;      // target runtime vectors, Nl × RP (compact)
     const int32_t* bin = nullptr;   // guidance bin per target texel
     const float* Bq = nullptr;      // compact projection, [o][i][r]
     const float* cq = nullptr;      // compact projection constant (RP)
@@ -337,29 +335,25 @@ constexpr int kCompactDx[kCompactSamples] = {0, -1, 1, -1, 1};
 constexpr int kCompactDy[kCompactSamples] = {0, -1, -1, 1, 1};
 
 // Runtime projection (the folded basis L.Bq, [o][i][r], and constant L.cq) of `count` samples
-// of DP floats each → RP floats: the compact neighbourhood, or a window query. B texels at a
-// time (samples[t · count + o], outputs out + t · RP) share each load of a basis column; each
-// texel's sums are formed in the same order for any B.
-template <int DP, int RP, int B = 1>
+// of DP floats each → RP floats: the compact query, or a window query's lower-bound projection.
+template <int DP, int RP>
 [[gnu::always_inline]] inline void projectRuntime(const LevelView& L, const float* const* samples,
                                                   int count, float* out) {
-    Floats8 acc[B][RP / 8];
-    for (int t = 0; t < B; ++t)
-        for (int r = 0; r < RP / 8; ++r) {
-            loadLanes(acc[t][r], L.cq + 8 * r);
-            acc[t][r] = -acc[t][r];
-        }
+    Floats8 acc[RP / 8];
+    for (int r = 0; r < RP / 8; ++r) {
+        loadLanes(acc[r], L.cq + 8 * r);
+        acc[r] = -acc[r];
+    }
     for (int o = 0; o < count; ++o) {
         const float* b = L.Bq + size_t(o) * DP * RP;
         for (int i = 0; i < DP; ++i)
             for (int r = 0; r < RP / 8; ++r) {
                 Floats8 column;
                 loadLanes(column, b + i * RP + 8 * r);
-                for (int t = 0; t < B; ++t) acc[t][r] += column * samples[t * count + o][i];
+                acc[r] += column * samples[o][i];
             }
     }
-    for (int t = 0; t < B; ++t)
-        for (int r = 0; r < RP / 8; ++r) storeLanes(out + t * RP + 8 * r, acc[t][r]);
+    for (int r = 0; r < RP / 8; ++r) storeLanes(out + 8 * r, acc[r]);
 }
 
 // Adds `base` (a source texel index) to the distinct candidate bases and prefetches its
@@ -400,9 +394,11 @@ template <int DP, int RP, int KC, Isa I>
     const int W = L.Wl, k = KC > 0 ? KC : L.k;
     const int xm = x ? x - 1 : W - 1, xp = x + 1 < W ? x + 1 : 0;
     const int ym = y ? y - 1 : L.Hl - 1, yp = y + 1 < L.Hl ? y + 1 : 0;
-    const uint32_t nb[kCompactSamples] = {S[size_t(y) * W + x], S[size_t(ym) * W + xm],
-                                          S[size_t(ym) * W + xp], S[size_t(yp) * W + xm],
-                                          S[size_t(yp) * W + xp]};
+    const size_t at[kCompactSamples] = {size_t(y) * W + x, size_t(ym) * W + xm,
+                                        size_t(ym) * W + xp, size_t(yp) * W + xm,
+                                        size_t(yp) * W + xp};
+    uint32_t nb[kCompactSamples];
+    for (int o = 0; o < kCompactSamples; ++o) nb[o] = S[at[o]];
     // The kernel is bound by the latency of scattered reads (source texels of the samples,
     // their k-coherence sets, the candidates' runtime vectors): all addresses that are known
     // early are prefetched first, so the misses overlap instead of queueing one by one.
@@ -421,17 +417,27 @@ template <int DP, int RP, int KC, Isa I>
             baseCount);
     const int32_t* guide = guidanceCandidates<RP>(L, L.Rh, x, y);
 
-    float q[RP];
-    projectRuntime<DP, RP>(L, samples, kCompactSamples, q);
-    const float* tq = L.Tq + (size_t(y) * W + x) * RP;
-    // The query in the units of the half-float table (a power of two: exact).
+    // The query: the projection of the blended neighbourhood (1 − g) N_S + g N_T, in the units
+    // of the half-float table (a power of two: exact).
     const float g = L.guidance, ng = 1.0f - g;
+    float blended[kCompactSamples][DP];
+    const float* blendedSamples[kCompactSamples];
+    for (int o = 0; o < kCompactSamples; ++o) {
+        const float* t = L.T + at[o] * DP;
+        for (int i = 0; i < DP; i += 8) {
+            Floats8 ei, ti;
+            loadLanes(ei, samples[o] + i);
+            loadLanes(ti, t + i);
+            storeLanes(blended[o] + i, ei * ng + ti * g);
+        }
+        blendedSamples[o] = blended[o];
+    }
+    float q[RP];
+    projectRuntime<DP, RP>(L, blendedSamples, kCompactSamples, q);
     Floats8 query[RP / 8];
     for (int r = 0; r < RP / 8; ++r) {
-        Floats8 qr, tr;
-        loadLanes(qr, q + 8 * r);
-        loadLanes(tr, tq + 8 * r);
-        query[r] = (qr * ng + tr * g) * L.halfScale;
+        loadLanes(query[r], q + 8 * r);
+        query[r] *= L.halfScale;
     }
 
     // The coherent candidates' runtime vectors, now that their sets have arrived.
@@ -606,37 +612,6 @@ template <int DP, int WIN, int RP, int KC, Isa I>
         evaluate(c);
     }
     return L.src.coord(coord[bestIndex]);
-}
-
-// The compact runtime vectors of target rows y0..y1 (the target's own neighbourhoods), four
-// texels at a time.
-template <int DP, int RP>
-__attribute__((target_clones("avx2", "default"))) void projectTargetRows(
-    const LevelView& L, float* out, int y0, int y1) {
-    constexpr int B = 4;
-    const int W = L.Wl;
-    for (int y = y0; y < y1; ++y) {
-        const float* rows[kCompactSamples];
-        for (int o = 0; o < kCompactSamples; ++o)
-            rows[o] = L.T + size_t(wrapNear(y + kCompactDy[o], L.Hl)) * W * DP;
-        const float* samples[B * kCompactSamples];
-        auto gather = [&](int x, int n) {
-            for (int t = 0; t < n; ++t)
-                for (int o = 0; o < kCompactSamples; ++o)
-                    samples[t * kCompactSamples + o] =
-                        rows[o] + wrapNear(x + t + kCompactDx[o], W) * DP;
-        };
-        float* const row = out + size_t(y) * W * RP;
-        int x = 0;
-        for (; x + B <= W; x += B) {
-            gather(x, B);
-            projectRuntime<DP, RP, B>(L, samples, kCompactSamples, row + size_t(x) * RP);
-        }
-        for (; x < W; ++x) {
-            gather(x, 1);
-            projectRuntime<DP, RP>(L, samples, kCompactSamples, row + size_t(x) * RP);
-        }
-    }
 }
 
 // One row of a sub-lattice: texels x0, x0 + step, … of row y, from S into out.
@@ -923,13 +898,11 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
     // for the finest level once.
     std::vector<uint32_t, DefaultInitAllocator<uint32_t>> current, staged, coarser;
     std::vector<int32_t, DefaultInitAllocator<int32_t>> bins;
-    PixelBuffer targetRuntime;
     std::vector<float> basis, constant;
     const size_t finest = size_t(Wt) * Ht;
     current.reserve(finest);
     coarser.reserve(finest);
     bins.reserve(finest);
-    if (compact) targetRuntime.reserve(finest * RP);
     std::vector<int> sourceOffsetFloats;
 
     for (int l = levelCount - 1; l >= 0; --l) {
@@ -966,13 +939,12 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         view.penalty = penalty;
         view.exhaustive = params.exhaustive;
 
-        // Guidance bins of the target texels, by their leading appearance components, computed
-        // row by row in the same pass as the target's runtime projection (below).
+        // Guidance bins of the target texels, by their leading appearance components.
         bins.resize(Nl);
-        const auto binRows = [&](int y0, int y1) {
+        parallelForRows(Hl, [&](int y0, int y1) {
             for (size_t i = size_t(y0) * Wl; i < size_t(y1) * Wl; ++i)
                 bins[i] = guidanceBinOf(level, pre.params.guidanceBins, view.T + i * DP);
-        };
+        }, cancel, 16);
         view.bin = bins.data();
 
         // The runtime projection as [sample][input][output] with zero padding: it projects
@@ -995,18 +967,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             view.Bq = basis.data();
             view.cq = constant.data();
         }
-        if (compact) {
-            targetRuntime.resize(Nl * RP);  // projectTargetRows writes every float
-            const auto project =
-                DP == 8 ? (RP == 8 ? projectTargetRows<8, 8> : projectTargetRows<8, 16>)
-                        : (RP == 8 ? projectTargetRows<16, 8> : projectTargetRows<16, 16>);
-            parallelForRows(Hl, [&](int y0, int y1) {
-                binRows(y0, y1);
-                project(view, targetRuntime.data(), y0, y1);
-            }, cancel, 16);
-            view.Tq = targetRuntime.data();
-        } else {
-            parallelForRows(Hl, binRows, cancel, 16);
+        if (!compact) {
             sourceOffsetFloats.resize(offsets.size());
             for (size_t o = 0; o < offsets.size(); ++o)
                 sourceOffsetFloats[o] =
