@@ -5,6 +5,7 @@
 #include <cstring>
 #include <deque>
 #include <string>
+#include <utility>
 
 #include <Imath/half.h>
 
@@ -73,6 +74,17 @@ struct SourceTorus {
     int W, H;
     int index(uint32_t c) const { return coordV(c) * W + coordU(c); }
     uint32_t coord(int32_t index) const { return pack(index % W, index / W); }
+    // The index of c shifted by (SX·h, SY·h) for signs SX, SY ∈ {−1, 0, 1} known at compile
+    // time, 0 < h < min(W, H): one wrap test per axis instead of two.
+    template <int SX, int SY>
+    int32_t shiftedIndex(uint32_t c, int h) const {
+        int u = coordU(c) + SX * h, v = coordV(c) + SY * h;
+        if constexpr (SX < 0) u += u < 0 ? W : 0;
+        if constexpr (SX > 0) u -= u >= W ? W : 0;
+        if constexpr (SY < 0) v += v < 0 ? H : 0;
+        if constexpr (SY > 0) v -= v >= H ? H : 0;
+        return v * W + u;
+    }
     // Shifts by (du, dv) with |du| < W, |dv| < H.
     uint32_t shift(uint32_t c, int du, int dv) const {
         int u = coordU(c) + du, v = coordV(c) + dv;
@@ -358,19 +370,20 @@ template <int DP, int RP>
 
 // Adds `base` (a source texel index) to the distinct candidate bases and prefetches its
 // coherent set and runtime vector (the kernels wait on scattered reads; addresses known early
-// are fetched early). `bases` holds MAXB entries, those past `count` −1 (no texel index) or
-// a copy of an earlier one, so the test for a duplicate is a fixed scan; a duplicate is
+// are fetched early). The test for a duplicate is a fixed scan of the first SCAN entries of
+// `bases`, at least as many as there were earlier calls, so they hold every base so far
+// (entries past `count` are −1, no texel index, or a copy of an earlier base): a duplicate is
 // written past `count` too and not counted, so there is no branch to mispredict (its
 // prefetches fetch lines that are on their way already). The reference kernels keep
 // duplicates: a base evaluated again comes later in the scan and ties keep the earlier
 // candidate, so the winner is the same, and comparing with them checks the dedupe.
-template <int RP, int MAXB, typename V>
+template <int RP, int SCAN, typename V>
 [[gnu::always_inline]] inline void addBase(const LevelView& L, int k, const V* vectors,
                                            int32_t base, int32_t* bases, int& count) {
     bool seen = false;
-    for (int i = 0; i < MAXB; ++i) seen |= bases[i] == base;
+    for (int i = 0; i < SCAN; ++i) seen |= bases[i] == base;
     seen &= !L.exhaustive;
-    bases[count] = base;  // count < MAXB: at most MAXB calls
+    bases[count] = base;  // count ≤ the calls so far < the array's size
     count += !seen;
     __builtin_prefetch(L.K + size_t(base) * k);
     __builtin_prefetch(vectors + size_t(base) * RP);
@@ -410,11 +423,14 @@ template <int DP, int RP, int KC, Isa I>
     // Bases and candidates are source texel indices.
     int32_t bases[kCompactSamples] = {-1, -1, -1, -1, -1};
     int baseCount = 0;
-    for (int o = 0; o < kCompactSamples; ++o)
-        addBase<RP, kCompactSamples>(
-            L, k, L.Rh,
-            L.src.index(L.src.shift(nb[o], -L.h * kCompactDx[o], -L.h * kCompactDy[o])), bases,
-            baseCount);
+    // Base o: sample o's source texel shifted back by h·o (the offsets' signs are constants),
+    // compared with the o bases before it.
+    [&]<int... o>(std::integer_sequence<int, o...>) {
+        (addBase<RP, o>(L, k, L.Rh,
+                        L.src.shiftedIndex<-kCompactDx[o], -kCompactDy[o]>(nb[o], L.h), bases,
+                        baseCount),
+         ...);
+    }(std::make_integer_sequence<int, kCompactSamples>());
     const int32_t* guide = guidanceCandidates<RP>(L, L.Rh, x, y);
 
     // The query: the projection of the blended neighbourhood (1 − g) N_S + g N_T, in the units
