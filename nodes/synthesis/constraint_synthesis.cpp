@@ -338,6 +338,7 @@ struct LevelView {
     // window mode: sample offsets sorted by ring, in target-level texels and source floats
     const Offset* windowOffsets = nullptr;
     const int* sourceOffsetFloats = nullptr;
+    const int* targetOffsets = nullptr;  // dy · Wl + dx
     float windowNorm = 0;  // bound on the norm of a source window vector (rounding slack)
     bool exhaustive = false;
 };
@@ -370,18 +371,18 @@ template <int DP, int RP>
 
 // Adds `base` (a source texel index) to the distinct candidate bases and prefetches its
 // coherent set and runtime vector (the kernels wait on scattered reads; addresses known early
-// are fetched early). The test for a duplicate is a fixed scan of the first SCAN entries of
-// `bases`, at least as many as there were earlier calls, so they hold every base so far
+// are fetched early). The test for a duplicate is a scan of the first `scan` entries of
+// `bases`, as many as there were earlier calls, so they hold every base so far
 // (entries past `count` are −1, no texel index, or a copy of an earlier base): a duplicate is
 // written past `count` too and not counted, so there is no branch to mispredict (its
 // prefetches fetch lines that are on their way already). The reference kernels keep
 // duplicates: a base evaluated again comes later in the scan and ties keep the earlier
 // candidate, so the winner is the same, and comparing with them checks the dedupe.
-template <int RP, int SCAN, typename V>
+template <int RP, typename V>
 [[gnu::always_inline]] inline void addBase(const LevelView& L, int k, const V* vectors,
-                                           int32_t base, int32_t* bases, int& count) {
+                                           int32_t base, int32_t* bases, int& count, int scan) {
     bool seen = false;
-    for (int i = 0; i < SCAN; ++i) seen |= bases[i] == base;
+    for (int i = 0; i < scan; ++i) seen |= bases[i] == base;
     seen &= !L.exhaustive;
     bases[count] = base;  // count ≤ the calls so far < the array's size
     count += !seen;
@@ -426,9 +427,8 @@ template <int DP, int RP, int KC, Isa I>
     // Base o: sample o's source texel shifted back by h·o (the offsets' signs are constants),
     // compared with the o bases before it.
     [&]<int... o>(std::integer_sequence<int, o...>) {
-        (addBase<RP, o>(L, k, L.Rh,
-                        L.src.shiftedIndex<-kCompactDx[o], -kCompactDy[o]>(nb[o], L.h), bases,
-                        baseCount),
+        (addBase<RP>(L, k, L.Rh, L.src.shiftedIndex<-kCompactDx[o], -kCompactDy[o]>(nb[o], L.h),
+                     bases, baseCount, o),
          ...);
     }(std::make_integer_sequence<int, kCompactSamples>());
     const int32_t* guide = guidanceCandidates<RP>(L, L.Rh, x, y);
@@ -497,17 +497,25 @@ template <int DP, int WIN, int RP, int KC, Isa I>
     // are prefetched as soon as they are known: the bases' coherent sets, then the candidates'
     // runtime vectors (while the query is gathered and projected).
     // Bases and candidates are source texel indices.
+    // The window's target texels: offsets within the row-major level away from its border.
+    size_t at[n];
+    if (x >= reach && x + reach < W && y >= reach && y + reach < L.Hl) {
+        for (int o = 0; o < n; ++o) at[o] = size_t(y) * W + x + L.targetOffsets[o];
+    } else {
+        for (int o = 0; o < n; ++o)  // levels are ≥ 2 texels
+            at[o] = size_t(wrapNear(y + L.windowOffsets[o].dy, L.Hl)) * W +
+                    wrapNear(x + L.windowOffsets[o].dx, W);
+    }
     uint32_t nb[sources];
     int32_t bases[sources] = {-1, -1, -1, -1, -1, -1, -1, -1, -1};
     int baseCount = 0;
     for (int o = 0; o < sources; ++o) {
-        const int sx = wrapNear(x + L.windowOffsets[o].dx, W);  // levels are ≥ 2 texels
-        const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
-        nb[o] = S[size_t(sy) * W + sx];
-        addBase<RP, sources>(L, k, L.Rh,
-                             L.src.index(L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
-                                                     -L.h * L.windowOffsets[o].dy)),
-                             bases, baseCount);
+        nb[o] = S[at[o]];
+        // Compared with the o bases before it (the same o for every texel: no mispredicts).
+        addBase<RP>(L, k, L.Rh,
+                    L.src.index(L.src.shift(nb[o], -L.h * L.windowOffsets[o].dx,
+                                            -L.h * L.windowOffsets[o].dy)),
+                    bases, baseCount, o);
     }
     const int32_t* guide = guidanceCandidates<RP>(L, L.Rh, x, y);
 
@@ -515,11 +523,9 @@ template <int DP, int WIN, int RP, int KC, Isa I>
     const float g = L.guidance, ng = 1.0f - g;
     v4 norm2 = {0, 0, 0, 0};
     for (int o = 0; o < n; ++o) {
-        const int sx = wrapNear(x + L.windowOffsets[o].dx, W);  // levels are ≥ 2 texels
-        const int sy = wrapNear(y + L.windowOffsets[o].dy, L.Hl);
-        const uint32_t c = o < sources ? nb[o] : S[size_t(sy) * W + sx];
+        const uint32_t c = o < sources ? nb[o] : S[at[o]];
         const float* e = L.E + size_t(L.src.index(c)) * DP;
-        const float* t = L.T + (size_t(sy) * W + sx) * DP;
+        const float* t = L.T + at[o] * DP;
         for (int i = 0; i < DP; i += 8) {
             Floats8 ei, ti;
             loadLanes(ei, e + i);
@@ -594,22 +600,26 @@ template <int DP, int WIN, int RP, int KC, Isa I>
                               cv + margin < L.src.H;
         const float* centre = L.E + size_t(coord[c]) * DP;
         v4 acc = {0, 0, 0, 0};
-        for (int o = 0; o < n; ++o) {
-            const float* e;
-            if (interior) {
-                e = centre + L.sourceOffsetFloats[o];
-            } else {
-                const int u = wrapNear(cu + L.windowOffsets[o].dx * L.h, L.src.W);  // 2h ≤ W/2
-                const int v = wrapNear(cv + L.windowOffsets[o].dy * L.h, L.src.H);
-                e = L.E + (size_t(v) * L.src.W + u) * DP;
-            }
-            acc += squaredDistance8<DP>(q[o], e);
-            // Exact early termination: the partial sum only grows.
-            if ((o & 3) == 3) {
+        // Sums the samples four at a time and returns false as soon as the partial sum shows
+        // that c cannot win (exact early termination: the partial sum only grows).
+        auto sum = [&](auto sampleAt) {
+            int o = 0;
+            for (; o + 4 <= n; o += 4) {
+                for (int i = o; i < o + 4; ++i) acc += squaredDistance8<DP>(q[i], sampleAt(i));
                 const float partial = hsum(acc) * factor[c];
-                if (partial > best || (partial == best && c > bestIndex)) return;
+                if (partial > best || (partial == best && c > bestIndex)) return false;
             }
-        }
+            for (; o < n; ++o) acc += squaredDistance8<DP>(q[o], sampleAt(o));
+            return true;
+        };
+        const bool complete =
+            interior ? sum([&](int o) { return centre + L.sourceOffsetFloats[o]; })
+                     : sum([&](int o) {
+                           const int u = wrapNear(cu + L.windowOffsets[o].dx * L.h, L.src.W);
+                           const int v = wrapNear(cv + L.windowOffsets[o].dy * L.h, L.src.H);
+                           return L.E + (size_t(v) * L.src.W + u) * DP;  // 2h ≤ W/2
+                       });
+        if (!complete) return;
         const float d = hsum(acc) * factor[c];
         if (d < best || (d == best && c < bestIndex)) {
             best = d;
@@ -919,7 +929,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
     current.reserve(finest);
     coarser.reserve(finest);
     bins.reserve(finest);
-    std::vector<int> sourceOffsetFloats;
+    std::vector<int> sourceOffsetFloats, targetOffsets;
 
     for (int l = levelCount - 1; l >= 0; --l) {
         const SynthesisLevel& level = pre.levels[l];
@@ -988,8 +998,12 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             for (size_t o = 0; o < offsets.size(); ++o)
                 sourceOffsetFloats[o] =
                     (offsets[o].dy * h * pre.width + offsets[o].dx * h) * DP;
+            targetOffsets.resize(offsets.size());
+            for (size_t o = 0; o < offsets.size(); ++o)
+                targetOffsets[o] = offsets[o].dy * Wl + offsets[o].dx;
             view.windowOffsets = offsets.data();
             view.sourceOffsetFloats = sourceOffsetFloats.data();
+            view.targetOffsets = targetOffsets.data();
             view.windowNorm = std::sqrt(float(offsets.size())) * level.maxTexelNorm;
             view.halfBoundSlack = level.runtimeHalfError();
         }
