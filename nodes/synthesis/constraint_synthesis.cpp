@@ -496,7 +496,6 @@ template <int DP, int WIN, int RP, int KC, Isa I>
     // Like the compact kernel this is bound by the latency of scattered reads, so addresses
     // are prefetched as soon as they are known: the bases' coherent sets, then the candidates'
     // runtime vectors (while the query is gathered and projected).
-    // Bases and candidates are source texel indices.
     // The window's target texels: offsets within the row-major level away from its border.
     size_t at[n];
     if (x >= reach && x + reach < W && y >= reach && y + reach < L.Hl) {
@@ -506,6 +505,7 @@ template <int DP, int WIN, int RP, int KC, Isa I>
             at[o] = size_t(wrapNear(y + L.windowOffsets[o].dy, L.Hl)) * W +
                     wrapNear(x + L.windowOffsets[o].dx, W);
     }
+    // Bases and candidates are source texel indices.
     uint32_t nb[sources];
     int32_t bases[sources] = {-1, -1, -1, -1, -1, -1, -1, -1, -1};
     int baseCount = 0;
@@ -1022,7 +1022,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                 const int texelsPerRow = (Wl - sx + lattice - 1) / lattice;
                 // Tasks of ~50 µs or more (≈ 512 compact corrections or 32 window ones; a
                 // window correction takes 1 µs at the finest level, up to 10 at the coarsest),
-                // and sub-passes of four such tasks or more split at least four ways, so that
+                // and sub-passes of a quarter of that or more split at least four ways, so that
                 // coarse levels too are shared between the threads.
                 const int texelsPerTask = compact ? 512 : 32;
                 int grain = std::max(1, texelsPerTask / std::max(1, texelsPerRow));
