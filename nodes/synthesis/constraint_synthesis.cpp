@@ -332,8 +332,8 @@ struct LevelView {
     int Wl = 0, Hl = 0;             // target level size
     const float* T = nullptr;       // target level, Nl × DP
     const int32_t* bin = nullptr;   // guidance bin per target texel
-    const float* Bq = nullptr;      // compact projection, [o][i][r]
-    const float* cq = nullptr;      // compact projection constant (RP)
+    const float* Bq = nullptr;      // runtime projection, [o][i][r] (compact query, window bound)
+    const float* cq = nullptr;      // its constant (RP)
     float guidance = 0, penalty = 1;
     // window mode: sample offsets sorted by ring, in target-level texels and source floats
     const Offset* windowOffsets = nullptr;
