@@ -51,15 +51,14 @@ inline v4 addSquares(v4 acc, const Floats8& t, bool firstBlock) {
     return firstBlock ? lowHalf(t2) + highHalf(t2) : (acc + lowHalf(t2)) + highHalf(t2);
 }
 
-// Σ (a − b)² over N floats (a multiple of 8), as four lane sums for hsum.
+// Σ (a − b)² over N floats (a multiple of 8; a in lanes), as four lane sums for hsum.
 template <int N>
-inline v4 squaredDistance8(const float* a, const float* b) {
+inline v4 squaredDistance8(const Floats8* a, const float* b) {
     v4 acc{};
-    for (int i = 0; i < N; i += 8) {
-        Floats8 ai, bi;
-        loadLanes(ai, a + i);
-        loadLanes(bi, b + i);
-        acc = addSquares(acc, ai - bi, i == 0);
+    for (int i = 0; i < N / 8; ++i) {
+        Floats8 bi;
+        loadLanes(bi, b + 8 * i);
+        acc = addSquares(acc, a[i] - bi, i == 0);
     }
     return acc;
 }
@@ -332,8 +331,8 @@ struct LevelView {
     int Wl = 0, Hl = 0;             // target level size
     const float* T = nullptr;       // target level, Nl × DP
     const int32_t* bin = nullptr;   // guidance bin per target texel
-    const float* Bq = nullptr;      // runtime projection, [o][i][r] (compact query, window bound)
-    const float* cq = nullptr;      // its constant (RP)
+    const float* B = nullptr;       // runtime projection, [r][o][i] (compact query, window bound)
+    const float* c = nullptr;       // its constant (RP)
     float guidance = 0, penalty = 1;
     // window mode: sample offsets sorted by ring, in target-level texels and source floats
     const Offset* windowOffsets = nullptr;
@@ -347,26 +346,54 @@ constexpr int kCompactSamples = 5;
 constexpr int kCompactDx[kCompactSamples] = {0, -1, 1, -1, 1};
 constexpr int kCompactDy[kCompactSamples] = {0, -1, -1, 1, 1};
 
-// Runtime projection (the folded basis L.Bq, [o][i][r], and constant L.cq) of `count` samples
-// of DP floats each → RP floats: the compact query, or a window query's lower-bound projection.
-template <int DP, int RP>
-[[gnu::always_inline]] inline void projectRuntime(const LevelView& L, const float* const* samples,
-                                                  int count, float* out) {
-    Floats8 acc[RP / 8];
-    for (int r = 0; r < RP / 8; ++r) {
-        loadLanes(acc[r], L.cq + 8 * r);
-        acc[r] = -acc[r];
-    }
-    for (int o = 0; o < count; ++o) {
-        const float* b = L.Bq + size_t(o) * DP * RP;
-        for (int i = 0; i < DP; ++i)
-            for (int r = 0; r < RP / 8; ++r) {
-                Floats8 column;
-                loadLanes(column, b + i * RP + 8 * r);
-                acc[r] += column * samples[o][i];
+// Lanes 0–3 of vhaddps: (x0 + x1, x2 + x3, y0 + y1, y2 + y3), and the same for lanes 4–7.
+[[gnu::always_inline]] inline void pairSums(const Floats8& x, const Floats8& y, Floats8& out) {
+    out = __builtin_shufflevector(x, y, 0, 2, 8, 10, 4, 6, 12, 14) +
+          __builtin_shufflevector(x, y, 1, 3, 9, 11, 5, 7, 13, 15);
+}
+
+// The lane sums of eight vectors as the lanes of one: out[j] = Σ_i a[j][i].
+[[gnu::always_inline]] inline void laneSums8(const Floats8* a, Floats8& out) {
+    Floats8 p[4], low, high;
+    for (int j = 0; j < 4; ++j) pairSums(a[2 * j], a[2 * j + 1], p[j]);
+    pairSums(p[0], p[1], low);   // lanes 0–3: a0..a3 over their lanes 0–3; 4–7: over 4–7
+    pairSums(p[2], p[3], high);  // the same for a4..a7
+    out = __builtin_shufflevector(low, high, 0, 1, 2, 3, 8, 9, 10, 11) +
+          __builtin_shufflevector(low, high, 4, 5, 6, 7, 12, 13, 14, 15);
+}
+
+// The runtime projection of SAMPLES blended samples x (DP floats each, in lanes) minus its
+// constant, in RP floats: the compact query, or a window query's lower-bound projection. Each
+// output is the lane sum of the samples times its row of the [r][o][i] basis: a multiply and
+// an add per eight inputs and output, where a [o][i][r] basis needs each input broadcast to
+// all lanes first (two shuffles per input, from a register).
+template <int DP, int RP, int SAMPLES>
+[[gnu::always_inline]] inline void projectRuntime(const LevelView& L,
+                                                  const Floats8 (&x)[SAMPLES][DP / 8],
+                                                  Floats8 (&out)[RP / 8]) {
+    for (int r8 = 0; r8 < RP / 8; ++r8) {
+        // Eight outputs at a time, sample after sample: each sample is loaded once.
+        // Term t is lanes 8t.. of the samples (x[o][i] with t = o · DP / 8 + i).
+        constexpr int terms = SAMPLES * DP / 8;
+        const Floats8* xt = &x[0][0];
+        const float* rows = L.B + size_t(r8) * 8 * SAMPLES * DP;
+        Floats8 products[8];
+        for (int j = 0; j < 8; ++j) {
+            Floats8 b;
+            loadLanes(b, rows + size_t(j) * SAMPLES * DP);
+            products[j] = xt[0] * b;
+        }
+        for (int t = 1; t < terms; ++t)
+            for (int j = 0; j < 8; ++j) {
+                Floats8 b;
+                loadLanes(b, rows + size_t(j) * SAMPLES * DP + 8 * t);
+                products[j] += xt[t] * b;
             }
+        Floats8 c;
+        loadLanes(c, L.c + 8 * r8);
+        laneSums8(products, out[r8]);
+        out[r8] -= c;
     }
-    for (int r = 0; r < RP / 8; ++r) storeLanes(out + 8 * r, acc[r]);
 }
 
 // Adds `base` (a source texel index) to the distinct candidate bases and prefetches its
@@ -436,25 +463,19 @@ template <int DP, int RP, int KC, Isa I>
     // The query: the projection of the blended neighbourhood (1 − g) N_S + g N_T, in the units
     // of the half-float table (a power of two: exact).
     const float g = L.guidance, ng = 1.0f - g;
-    float blended[kCompactSamples][DP];
-    const float* blendedSamples[kCompactSamples];
+    Floats8 blended[kCompactSamples][DP / 8];
     for (int o = 0; o < kCompactSamples; ++o) {
         const float* t = L.T + at[o] * DP;
-        for (int i = 0; i < DP; i += 8) {
+        for (int i = 0; i < DP / 8; ++i) {
             Floats8 ei, ti;
-            loadLanes(ei, samples[o] + i);
-            loadLanes(ti, t + i);
-            storeLanes(blended[o] + i, ei * ng + ti * g);
+            loadLanes(ei, samples[o] + 8 * i);
+            loadLanes(ti, t + 8 * i);
+            blended[o][i] = ei * ng + ti * g;
         }
-        blendedSamples[o] = blended[o];
     }
-    float q[RP];
-    projectRuntime<DP, RP>(L, blendedSamples, kCompactSamples, q);
     Floats8 query[RP / 8];
-    for (int r = 0; r < RP / 8; ++r) {
-        loadLanes(query[r], q + 8 * r);
-        query[r] *= L.halfScale;
-    }
+    projectRuntime<DP, RP, kCompactSamples>(L, blended, query);
+    for (int r = 0; r < RP / 8; ++r) query[r] *= L.halfScale;
 
     // The coherent candidates' runtime vectors, now that their sets have arrived.
     for (int b = 0; b < baseCount; ++b) {
@@ -519,19 +540,19 @@ template <int DP, int WIN, int RP, int KC, Isa I>
     }
     const int32_t* guide = guidanceCandidates<RP>(L, L.Rh, x, y);
 
-    float q[n][DP];
+    Floats8 q[n][DP / 8];
     const float g = L.guidance, ng = 1.0f - g;
     v4 norm2 = {0, 0, 0, 0};
     for (int o = 0; o < n; ++o) {
         const uint32_t c = o < sources ? nb[o] : S[at[o]];
         const float* e = L.E + size_t(L.src.index(c)) * DP;
         const float* t = L.T + at[o] * DP;
-        for (int i = 0; i < DP; i += 8) {
+        for (int i = 0; i < DP / 8; ++i) {
             Floats8 ei, ti;
-            loadLanes(ei, e + i);
-            loadLanes(ti, t + i);
+            loadLanes(ei, e + 8 * i);
+            loadLanes(ti, t + 8 * i);
             const Floats8 v = ei * ng + ti * g;
-            storeLanes(q[o] + i, v);
+            q[o][i] = v;
             const Floats8 v2 = v * v;
             norm2 += lowHalf(v2) + highHalf(v2);
         }
@@ -561,16 +582,8 @@ template <int DP, int WIN, int RP, int KC, Isa I>
     // bounds are in its units: × halfScale², a power of two (exact); its rounding is allowed
     // for below (halfBoundSlack).
     Floats8 qr[RP / 8];
-    {
-        const float* rows[n];
-        for (int o = 0; o < n; ++o) rows[o] = q[o];
-        float projected[RP];
-        projectRuntime<DP, RP>(L, rows, n, projected);
-        for (int r = 0; r < RP / 8; ++r) {
-            loadLanes(qr[r], projected + 8 * r);
-            qr[r] *= L.halfScale;
-        }
-    }
+    projectRuntime<DP, RP, n>(L, q, qr);
+    for (int r = 0; r < RP / 8; ++r) qr[r] *= L.halfScale;
     float bound[maxCandidates];
     int first = 0;
     // The least weighted bound so far, in a register: comparing against bound[first] ·
@@ -973,25 +986,25 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
         }, cancel, 16);
         view.bin = bins.data();
 
-        // The runtime projection as [sample][input][output] with zero padding: it projects
+        // The runtime projection as [output][sample][input] with zero padding: it projects
         // the compact query, and bounds the window kernels' distances from below.
         {
             const NeighbourhoodPca& pca = level.runtimePca;
             const int samples = int(offsets.size());
-            basis.assign(size_t(samples) * DP * RP, 0.0f);
+            basis.assign(size_t(RP) * samples * DP, 0.0f);
             constant.assign(RP, 0.0f);
             for (int r = 0; r < pca.dims; ++r) {
                 double k = 0;
                 for (int o = 0; o < samples; ++o)
                     for (int i = 0; i < pre.dims; ++i) {
                         const float b = pca.basis[size_t(r) * pca.inputSize() + o * pre.dims + i];
-                        basis[(size_t(o) * DP + i) * RP + r] = b;
+                        basis[(size_t(r) * samples + o) * DP + i] = b;
                         k += double(b) * pca.channelMean[i];
                     }
                 constant[r] = float(k);
             }
-            view.Bq = basis.data();
-            view.cq = constant.data();
+            view.B = basis.data();
+            view.c = constant.data();
         }
         if (!compact) {
             sourceOffsetFloats.resize(offsets.size());
