@@ -63,6 +63,16 @@ inline v4 squaredDistance8(const Floats8* a, const float* b) {
     return acc;
 }
 
+// Σ (t − e)² over P floats in order, one after the other (the guidance error; P a constant,
+// so the loop unrolls). Over the zero padding of interleaved vectors it adds exact zeros:
+// the sum over their D dimensions, bit for bit.
+template <int P>
+inline float squaredError(const float* t, const float* e) {
+    float s = 0;
+    for (int d = 0; d < P; ++d) s += (t[d] - e[d]) * (t[d] - e[d]);
+    return s;
+}
+
 // ---- packed source coordinates: v << 16 | u (sources are at most 65535 texels wide)
 
 inline uint32_t pack(int u, int v) { return uint32_t(v) << 16 | uint32_t(u); }
@@ -1061,7 +1071,6 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                            Image::single(Wt, Ht, "error"), levelCount};
     const float* E0 = pre.levels[0].appearance.data();
     const float* T0 = targetLevels_[0].data();
-    const int dims = pre.dims;
     parallelForRows(Ht, [&](int y0, int y1) {
         // The source vectors are scattered reads: fetched a few texels ahead.
         constexpr int kAhead = 8;
@@ -1081,9 +1090,7 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
                 v[x] = float(coordV(c));
                 const float* e = E0 + size_t(src.index(c)) * DP;
                 const float* t = T0 + i * DP;
-                float s = 0;
-                for (int d = 0; d < dims; ++d) s += (t[d] - e[d]) * (t[d] - e[d]);
-                error[x] = std::sqrt(s);
+                error[x] = std::sqrt(DP == 8 ? squaredError<8>(t, e) : squaredError<16>(t, e));
             }
         }
     }, cancel, 16);
