@@ -82,6 +82,7 @@ inline int coordV(uint32_t c) { return int(c >> 16); }
 struct SourceTorus {
     int W, H;
     int index(uint32_t c) const { return coordV(c) * W + coordU(c); }
+    size_t texelCount() const { return size_t(W) * H; }
     uint32_t coord(int32_t index) const { return pack(index % W, index / W); }
     // The index of c shifted by (SX·h, SY·h) for signs SX, SY ∈ {−1, 0, 1} known at compile
     // time, 0 < h < min(W, H): one wrap test per axis instead of two.
@@ -113,6 +114,20 @@ uint64_t splitmix(uint64_t z) {
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
+}
+
+// Reads one byte of every cache line in share [y0, y1) of `rows` of a table, so that they
+// stream in in order (the hardware prefetchers follow) before the correction kernels read
+// them scattered.
+template <typename T>
+void streamThroughCache(const std::vector<T>& table, int y0, int y1, int rows) {
+    const char* p = reinterpret_cast<const char*>(table.data());
+    const size_t bytes = table.size() * sizeof(T);
+    const size_t begin = bytes * size_t(y0) / size_t(rows) & ~size_t(63);
+    const size_t end = y1 == rows ? bytes : bytes * size_t(y1) / size_t(rows) & ~size_t(63);
+    unsigned sum = 0;
+    for (size_t i = begin; i < end; i += 64) sum += *reinterpret_cast<const volatile char*>(p + i);
+    asm volatile("" : : "r"(sum));
 }
 
 // Rows y0..y1 of a level's starting coordinates: the coarser level's coordinates `up` (width
@@ -965,9 +980,19 @@ SynthesisResult synthesize(const SynthesisPrecompute& pre, const Image& targetAp
             const uint32_t* up = l < levelCount - 1 ? coarser.data() : nullptr;
             const int cw = up ? lw[l + 1] : 0;
             uint32_t* const out = current.data();
+            // The level's source tables (4 MB for a 256² compact source) are first touched by
+            // the first correction sub-pass, in scattered order: that sub-pass took 1.6× as
+            // long as the others (lap timers, level 0: 1.43 against 0.80 ms). Where the
+            // corrections will touch nearly every line anyway (as many as half the source's
+            // texels, each reading some 20 lines), the seeding streams them in first, in order.
+            const bool stream = Nl * size_t(params.correctionPasses) * 2 >= src.texelCount();
             parallelForRows(Hl, [&, up, cw, out](int y0, int y1) {
                 seedRows(src, up, cw, h, l, params.seed, float(h) * params.jitter, Wl, y0, y1,
                          out);
+                if (!stream) return;
+                streamThroughCache(level.appearance, y0, y1, Hl);
+                streamThroughCache(level.runtimeHalf, y0, y1, Hl);
+                streamThroughCache(level.kCoherence, y0, y1, Hl);
             }, nullptr, 32);
         }
 
