@@ -125,9 +125,7 @@ void streamThroughCache(const std::vector<T>& table, int y0, int y1, int rows) {
     const size_t bytes = table.size() * sizeof(T);
     const size_t begin = bytes * size_t(y0) / size_t(rows) & ~size_t(63);
     const size_t end = y1 == rows ? bytes : bytes * size_t(y1) / size_t(rows) & ~size_t(63);
-    unsigned sum = 0;
-    for (size_t i = begin; i < end; i += 64) sum += *reinterpret_cast<const volatile char*>(p + i);
-    asm volatile("" : : "r"(sum));
+    for (size_t i = begin; i < end; i += 64) (void)*reinterpret_cast<const volatile char*>(p + i);
 }
 
 // Rows y0..y1 of a level's starting coordinates: the coarser level's coordinates `up` (width
