@@ -101,8 +101,8 @@ struct Fixture {
     Image targetAppearance;
 };
 
-// k: the k-coherence set size; 0 for the mode's default.
-Fixture makeFixture(SynthesisNeighbourhood mode, int size = 64, int k = 0) {
+// k: the k-coherence set size; dims: the appearance dimensions; 0 for the defaults.
+Fixture makeFixture(SynthesisNeighbourhood mode, int size = 64, int k = 0, int dims = 0) {
     Fixture f;
     f.sourceHeight = bumpyField(size, size, 1);
     f.targetHeight = bumpyField(size, size, 4);
@@ -110,6 +110,7 @@ Fixture makeFixture(SynthesisNeighbourhood mode, int size = 64, int k = 0) {
     f.targetFeatures = simpleFeatures(f.targetHeight);
     ConstraintSynthesisOptions o = options(mode);
     if (k > 0) o.precompute.k = k;
+    if (dims > 0) o.dims = dims;
     f.source = buildSynthesisSource(f.sourceFeatures, o);
     f.targetAppearance = projectNeighbourhoods(f.source.appearance, f.targetFeatures);
     return f;
@@ -130,31 +131,36 @@ private slots:
     }
 
     void coordinatesIndexValidSourceTexels() {
-        for (auto mode : {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5}) {
-            const Fixture f = makeFixture(mode);
-            // A target of another size than the source.
-            Image target = simpleFeatures(bumpyField(48, 40, 3));
-            const Image ta = projectNeighbourhoods(f.source.appearance, target);
-            const SynthesisResult r = synthesize(f.source.precompute, ta, options(mode).synthesis);
-            QCOMPARE(r.coords.width(), 48);
-            QCOMPARE(r.coords.height(), 40);
-            QCOMPARE(r.coords.sourceWidth(), 64);
-            for (int y = 0; y < 40; ++y)
-                for (int x = 0; x < 48; ++x) {
-                    const float u = r.coords.u(x, y), v = r.coords.v(x, y);
-                    QVERIFY(u >= 0 && u < 64 && v >= 0 && v < 64);
-                    QCOMPARE(u, std::floor(u));
-                    QCOMPARE(v, std::floor(v));
-                    // The error image is the appearance distance at the chosen texel.
-                    double s = 0;
-                    for (int d = 0; d < ta.channelCount(); ++d) {
-                        const double t =
-                            ta.at(x, y, d) - f.source.sourceAppearance.at(int(u), int(v), d);
-                        s += t * t;
+        // 8 appearance dimensions fill one 8-float block per texel, 12 are padded to 16: the
+        // kernels and the error's sum run over the padded width.
+        for (auto mode : {SynthesisNeighbourhood::Compact, SynthesisNeighbourhood::Window5})
+            for (int dims : {8, 12}) {
+                const Fixture f = makeFixture(mode, 64, 0, dims);
+                QCOMPARE(f.source.precompute.paddedDims, dims == 8 ? 8 : 16);
+                // A target of another size than the source.
+                Image target = simpleFeatures(bumpyField(48, 40, 3));
+                const Image ta = projectNeighbourhoods(f.source.appearance, target);
+                const SynthesisResult r =
+                    synthesize(f.source.precompute, ta, options(mode).synthesis);
+                QCOMPARE(r.coords.width(), 48);
+                QCOMPARE(r.coords.height(), 40);
+                QCOMPARE(r.coords.sourceWidth(), 64);
+                for (int y = 0; y < 40; ++y)
+                    for (int x = 0; x < 48; ++x) {
+                        const float u = r.coords.u(x, y), v = r.coords.v(x, y);
+                        QVERIFY(u >= 0 && u < 64 && v >= 0 && v < 64);
+                        QCOMPARE(u, std::floor(u));
+                        QCOMPARE(v, std::floor(v));
+                        // The error image is the appearance distance at the chosen texel.
+                        double s = 0;
+                        for (int d = 0; d < ta.channelCount(); ++d) {
+                            const double t =
+                                ta.at(x, y, d) - f.source.sourceAppearance.at(int(u), int(v), d);
+                            s += t * t;
+                        }
+                        QVERIFY(std::abs(r.guidanceError.at(x, y) - std::sqrt(s)) < 1e-3);
                     }
-                    QVERIFY(std::abs(r.guidanceError.at(x, y) - std::sqrt(s)) < 1e-3);
-                }
-        }
+            }
     }
 
     void selfSynthesisReproducesTheSource() {
